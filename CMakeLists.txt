@@ -1,0 +1,70 @@
+# wetdem — discrete element simulation of wet granular materials.
+cmake_minimum_required(VERSION 3.22)
+project(wetdem VERSION 0.1.0 LANGUAGES CXX)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+set(CMAKE_CXX_VISIBILITY_PRESET default)
+
+option(WETDEM_NATIVE "Optimise for the build machine's CPU (-march=native)" ON)
+option(WETDEM_TESTS "Build the GoogleTest suite" ON)
+option(WETDEM_BENCH "Build the Google Benchmark suite" ON)
+option(WETDEM_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+
+if(WETDEM_NATIVE AND NOT WETDEM_SANITIZE)
+  add_compile_options(-march=native)
+endif()
+add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+if(WETDEM_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+include(GNUInstallDirs)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(nlohmann_json 3.9 REQUIRED)
+find_package(Boost 1.71 REQUIRED COMPONENTS program_options)
+find_package(OpenMP REQUIRED)
+find_package(Threads REQUIRED)
+
+# Where modules go: one folder in the build tree, lib/wetdem/modules when installed.
+set(WETDEM_MODULE_BUILD_DIR ${CMAKE_BINARY_DIR}/modules)
+set(WETDEM_MODULE_INSTALL_DIR ${CMAKE_INSTALL_LIBDIR}/wetdem/modules)
+include(cmake/WetdemModules.cmake)
+
+# Version and git revision, recorded in every run.json.
+execute_process(COMMAND git describe --always --dirty --abbrev=12
+                WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} OUTPUT_VARIABLE WETDEM_GIT_REVISION
+                OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+if(NOT WETDEM_GIT_REVISION)
+  set(WETDEM_GIT_REVISION "unknown")
+endif()
+configure_file(cmake/version.hpp.in ${CMAKE_BINARY_DIR}/generated/wetdem/version.hpp @ONLY)
+
+add_subdirectory(core)
+add_subdirectory(io)
+add_subdirectory(contactlaws)
+add_subdirectory(protocols)
+add_subdirectory(apps)
+if(WETDEM_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(WETDEM_BENCH)
+  add_subdirectory(bench)
+endif()
+
+# Package config so that out-of-tree modules can find_package(wetdem).
+include(CMakePackageConfigHelpers)
+configure_package_config_file(cmake/wetdemConfig.cmake.in ${CMAKE_BINARY_DIR}/wetdemConfig.cmake
+                              INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/wetdem)
+write_basic_package_version_file(${CMAKE_BINARY_DIR}/wetdemConfigVersion.cmake COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_BINARY_DIR}/wetdemConfig.cmake ${CMAKE_BINARY_DIR}/wetdemConfigVersion.cmake
+              cmake/WetdemModules.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/wetdem)
+install(EXPORT wetdemTargets NAMESPACE wetdem:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/wetdem)

@@ -1,0 +1,2 @@
+# Contact laws: one module (shared library) per law, loaded by name at run time.
+wetdem_add_module(law linear SOURCES linear/linear.cpp)

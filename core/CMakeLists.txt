@@ -1,0 +1,29 @@
+# The kernel: grains, periodic cell, neighbour search, contact store, force
+# evaluation, integrators, module loader.  Its public headers are the module
+# contract (include/wetdem/*.hpp).
+add_library(wetdem_core SHARED
+  src/params.cpp
+  src/particles.cpp
+  src/contact_store.cpp
+  src/neighbour.cpp
+  src/system.cpp
+  src/velocity_verlet.cpp
+  src/module_loader.cpp
+  src/scales.cpp
+)
+add_library(wetdem::core ALIAS wetdem_core)
+target_include_directories(wetdem_core PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/contactlaws/include>
+  $<BUILD_INTERFACE:${CMAKE_BINARY_DIR}/generated>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(wetdem_core PUBLIC nlohmann_json::nlohmann_json Eigen3::Eigen PRIVATE OpenMP::OpenMP_CXX ${CMAKE_DL_LIBS})
+target_compile_definitions(wetdem_core PRIVATE
+  WETDEM_BUILD_MODULE_DIR="${WETDEM_MODULE_BUILD_DIR}"
+  WETDEM_INSTALL_MODULE_DIR="${CMAKE_INSTALL_FULL_LIBDIR}/wetdem/modules")
+set_target_properties(wetdem_core PROPERTIES OUTPUT_NAME wetdem_core VERSION ${PROJECT_VERSION}
+                                             SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR})
+install(TARGETS wetdem_core EXPORT wetdemTargets LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY include/wetdem DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY ${CMAKE_SOURCE_DIR}/contactlaws/include/wetdem DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(FILES ${CMAKE_BINARY_DIR}/generated/wetdem/version.hpp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/wetdem)

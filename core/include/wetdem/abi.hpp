@@ -1,0 +1,24 @@
+// wetdem/abi.hpp — the version of the module contract.
+//
+// Every module (contact law, protocol, integrator) is compiled against the
+// kernel headers in core/include/wetdem.  Those headers are the contract: the
+// layout of ContactBatch, the virtual interfaces of ContactLaw / Protocol /
+// Integrator and the ModuleDescriptor.  Any change to them that breaks binary
+// compatibility bumps WETDEM_ABI_VERSION; the loader refuses a module built for
+// another version, naming the file and both versions.
+#pragma once
+#include <cstdint>
+
+#define WETDEM_ABI_VERSION 1u
+
+#if defined(_WIN32)
+#define WETDEM_EXPORT __declspec(dllexport)
+#else
+#define WETDEM_EXPORT __attribute__((visibility("default")))
+#endif
+
+namespace wetdem {
+inline constexpr std::uint32_t kAbiVersion = WETDEM_ABI_VERSION;
+/// Name of the single extern "C" entry point every module exports.
+inline constexpr const char* kModuleEntryPoint = "wetdem_module_descriptor";
+}  // namespace wetdem

@@ -1,0 +1,90 @@
+// wetdem/contact_batch.hpp — the data a contact law sees: one batch of pairs.
+//
+// The kernel walks the contact store in fixed-size chunks.  For each chunk it
+// keeps the pairs that are within reach of some law (surface gap D below the
+// largest declared range), computes their geometry and kinematics into the
+// structure-of-arrays below, zeroes the accumulators, and then calls every law
+// of the composition once, in recipe order, on the whole batch.  A law loops
+// over k = 0 .. n-1; it never sees particles or the store directly.
+//
+// Conventions (MODEL.md §2):
+//   * n is the unit normal from i to j (minimum image);  r the centre distance;
+//   * h = R_i + R_j - r is the normal deflection (contact when h > 0), D = -h;
+//   * forces are those exerted BY i ON j; a repulsive normal force is positive:
+//       F_ij = fn * n + ft          (the kernel applies -F_ij to i);
+//   * moments m are those exerted on i (the kernel applies -m to j), on top of
+//     the moments of ft about the centres, which the kernel adds itself.
+#pragma once
+#include <cstddef>
+#include <cstdint>
+
+namespace wetdem {
+
+/// Bits of ContactBatch::flags (and of ContactStore::state).
+enum ContactFlag : std::uint8_t {
+  kInRange = 1u << 0,   ///< kernel: pair was evaluated this step
+  kTouching = 1u << 1,  ///< kernel: h > 0
+  kDistant = 1u << 2,   ///< law: an interaction acts at D > 0 (e.g. a meniscus) -> counts in zd
+  kSliding = 1u << 3,   ///< law: the tangential force is on the Coulomb cone
+  kRolling = 1u << 4,   ///< law: the rolling/pivoting moment is at its threshold
+};
+
+struct ContactBatch {
+  std::size_t n = 0;    ///< number of pairs in the batch
+  double dt = 0.0;      ///< time step of the current step (s)
+
+  // -- identity ------------------------------------------------------------
+  const std::uint32_t* pair = nullptr;  ///< index of the pair in the contact store (for history)
+  const std::uint32_t* i = nullptr;     ///< first particle (i < j)
+  const std::uint32_t* j = nullptr;     ///< second particle
+
+  // -- geometry (read only) ------------------------------------------------
+  const double* nx = nullptr;  ///< unit normal i -> j
+  const double* ny = nullptr;
+  const double* nz = nullptr;
+  const double* r = nullptr;      ///< centre distance (m)
+  const double* h = nullptr;      ///< normal deflection R_i + R_j - r (m); gap D = -h
+  const double* Rstar = nullptr;  ///< effective radius R_i R_j / (R_i + R_j) (m)
+  const double* mstar = nullptr;  ///< effective mass m_i m_j / (m_i + m_j) (kg)
+
+  // -- kinematics (read only) ----------------------------------------------
+  /// Relative velocity of the centres, v_j - v_i, including the affine
+  /// (cell-deformation) part (m/s).
+  const double* dvx = nullptr;
+  const double* dvy = nullptr;
+  const double* dvz = nullptr;
+  /// Relative velocity of the contact points (j with respect to i):
+  /// dv - (l_i w_i + l_j w_j) x n, with lever arms l = R - h/2 (m/s).
+  const double* vcx = nullptr;
+  const double* vcy = nullptr;
+  const double* vcz = nullptr;
+  /// Relative angular velocity w_i - w_j (rad/s), as in MODEL.md §3 (rolling).
+  const double* wrx = nullptr;
+  const double* wry = nullptr;
+  const double* wrz = nullptr;
+  /// Mean angular velocity (w_i + w_j)/2 (rad/s): the spin about n of a
+  /// rigidly rotating pair, used to turn tangential history objectively.
+  const double* wmx = nullptr;
+  const double* wmy = nullptr;
+  const double* wmz = nullptr;
+
+  // -- per-pair history of THIS law (read/write) ---------------------------
+  /// hist[c][pair[k]] is history column c (in the order the law declared them)
+  /// of pair k.  Columns start at 0 for a new pair; the kernel zeroes them
+  /// when the pair goes out of reach of every law.
+  double* const* hist = nullptr;
+
+  // -- shared per-pair quantities, zeroed by the kernel before the first law --
+  double* fn_elastic = nullptr;  ///< elastic normal force F_N^E (N, repulsive > 0) — written by the normal law
+  double* kn = nullptr;          ///< tangent normal stiffness dF_N^E/dh (N/m) — written by the normal law
+  double* fn = nullptr;          ///< total normal force (N, repulsive > 0) — every law adds its part
+  double* ftx = nullptr;         ///< tangential force on j (N), in the tangent plane
+  double* fty = nullptr;
+  double* ftz = nullptr;
+  double* mx = nullptr;          ///< rolling/pivoting moment on i (N m); j receives -m
+  double* my = nullptr;
+  double* mz = nullptr;
+  std::uint8_t* flags = nullptr; ///< ContactFlag bits; laws may OR in kDistant, kSliding, kRolling
+};
+
+}  // namespace wetdem

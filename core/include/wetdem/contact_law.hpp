@@ -1,0 +1,77 @@
+// wetdem/contact_law.hpp — the interface every contact-law module implements.
+//
+// A composition (the recipe's ordered list /contact_laws) is a pipeline: for
+// each batch of pairs the kernel calls compute() of every law in order.  Laws
+// cooperate through the shared columns of ContactBatch: the normal law writes
+// fn_elastic and kn, the tangential law reads them for Coulomb and K_T, the
+// damping law reads kn, the capillary law adds its attraction to fn, and so on
+// (cf. the normal/damping/tangential/rolling/twisting slots of LAMMPS'
+// granular pair style, but with one virtual call per batch, not per contact).
+//
+// What a law declares lets the kernel check a composition before anything runs:
+//   roles()     — which slots it fills; a slot may be filled once (two normal
+//                 laws are refused);
+//   provides()  — shared quantities it writes (fn_elastic, kn);
+//   needs()     — shared quantities it reads; they must be provided by a law
+//                 earlier in the list;
+//   range()     — the largest surface gap D at which it may act: the neighbour
+//                 search covers contact plus the largest range of all laws;
+//   history()   — named per-pair columns it keeps (zeroed for a new pair,
+//                 carried across neighbour rebuilds, saved in checkpoints).
+#pragma once
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "wetdem/contact_batch.hpp"
+
+namespace wetdem {
+
+/// Slots of a pair model (bit mask).
+enum LawRole : unsigned {
+  kRoleNormal = 1u << 0,      ///< elastic normal force (exclusive)
+  kRoleTangential = 1u << 1,  ///< tangential force with friction (exclusive)
+  kRoleRolling = 1u << 2,     ///< rolling and pivoting moments (exclusive)
+  kRoleDamping = 1u << 3,     ///< dissipative forces
+  kRoleCohesion = 1u << 4,    ///< attractive forces (e.g. capillary bridges)
+};
+inline constexpr unsigned kExclusiveRoles = kRoleNormal | kRoleTangential | kRoleRolling;
+
+/// Shared per-pair quantities (bit mask), see ContactBatch.
+enum LawQuantity : unsigned {
+  kQuantityFnElastic = 1u << 0,  ///< ContactBatch::fn_elastic
+  kQuantityKn = 1u << 1,         ///< ContactBatch::kn
+};
+
+/// One per-pair history column.
+struct HistoryColumn {
+  std::string name;  ///< e.g. "ft_x"; stored as "<law>.<name>"
+  std::string unit;  ///< e.g. "N"
+};
+
+class ContactLaw {
+ public:
+  virtual ~ContactLaw() = default;
+
+  virtual unsigned roles() const = 0;
+  virtual unsigned provides() const { return 0; }
+  virtual unsigned needs() const { return 0; }
+  /// Largest surface gap D (m) at which the law may produce a force or keep
+  /// state; 0 for laws acting in contact only.
+  virtual double range() const { return 0.0; }
+  virtual std::vector<HistoryColumn> history() const { return {}; }
+
+  /// Adds this law's contribution for every pair of the batch.
+  /// Must not allocate, must not keep pointers into the batch after returning,
+  /// and must be safe to call concurrently on different batches (laws keep no
+  /// mutable state outside the history columns).
+  virtual void compute(const ContactBatch& batch) const = 0;
+
+  /// Characteristic scales the law can report for reduced quantities, by
+  /// name: "F0" (maximum capillary force, N), "D_r" (rupture distance, m),
+  /// "E" and "nu" (Hertz), "K_N" (linear normal stiffness, N/m).
+  virtual std::optional<double> scale(std::string_view /*name*/) const { return std::nullopt; }
+};
+
+}  // namespace wetdem

@@ -1,0 +1,91 @@
+// wetdem/protocol.hpp — the interface of protocol modules.
+//
+// A recipe's /protocol is a sequence of stages (preparation, aggregation,
+// compression, ...), each a protocol module run on the same System.  A
+// protocol drives the system through RunContext: it integrates, changes the
+// cell control, writes results through the context's outputs and asks for
+// checkpoints at safe points.  It must be resumable: its progress lives in
+// members that save_state()/load_state() round-trip, and run() continues from
+// whatever state load_state() restored (a fresh instance starts from scratch).
+#pragma once
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace wetdem {
+
+class System;
+class Integrator;
+
+/// Reference scales of the run (MODEL.md §1), from the recipe's /scales or
+/// derived from the particles and the laws.  NaN when not available.
+struct Scales {
+  double a = 0;        ///< reference diameter (m)
+  double rho = 0;      ///< grain density (kg/m³)
+  double m_a = 0;      ///< mass of a grain of diameter a (kg)
+  double F0 = 0;       ///< maximum capillary force (N)
+  double D_r = 0;      ///< meniscus rupture distance (m)
+  double E = 0, nu = 0;  ///< Hertz elasticity (Pa, 1), NaN for linear contacts
+  double K_N = 0;      ///< linear normal stiffness (N/m), NaN for Hertz
+  /// P* = a² P / F0.
+  double P_star(double P) const { return a * a * P / F0; }
+  double P_from_star(double P_star) const { return P_star * F0 / (a * a); }
+  /// V* = sqrt(F0 D_r / m), eq. 3.
+  double V_star() const;
+  /// κ = (E/((1−ν²)P))^(2/3) (Hertz) or K_N/(a P) (linear), MODEL.md §1.
+  double kappa(double P) const;
+};
+
+/// An append-only text output (CSV, log) registered with the run: its size is
+/// recorded in every checkpoint and restored on resume, so a resumed run
+/// writes exactly what an uninterrupted one would.
+class TableOutput {
+ public:
+  virtual ~TableOutput() = default;
+  virtual void write_row(const std::vector<std::string>& cells) = 0;
+  virtual const std::filesystem::path& path() const = 0;
+};
+
+/// What a protocol gets from the run.
+class RunContext {
+ public:
+  virtual ~RunContext() = default;
+  virtual System& system() = 0;
+  virtual Integrator& integrator() = 0;
+  virtual const Scales& scales() const = 0;
+  /// Seed of this stage, derived from the recipe seed and the stage index.
+  virtual std::uint64_t seed() const = 0;
+  virtual const std::filesystem::path& output_dir() const = 0;
+
+  /// Opens (or, on resume, reopens) DIR/<name> with the given header row.
+  virtual TableOutput& table(const std::string& name, const std::vector<std::string>& header) = 0;
+  /// One line in DIR/log.txt and on the terminal.
+  virtual void log(const std::string& line) = 0;
+  /// Replaces the live progress line (stage, residuals, ETA...).
+  virtual void progress(const std::string& line) = 0;
+
+  /// A safe point between steps: writes a checkpoint when one is due (every
+  /// few minutes of wall time) or when `force` is true (end of a level).
+  virtual void checkpoint_point(bool force = false) = 0;
+  /// Per-level state files (VTK + OVITO) if the recipe asks for them.
+  virtual void write_state(const std::string& stem, double label_value) = 0;
+  /// True when the user asked the run to stop (SIGINT/SIGTERM): the protocol
+  /// should return at the next safe point after a forced checkpoint.
+  virtual bool stop_requested() const = 0;
+};
+
+class Protocol {
+ public:
+  virtual ~Protocol() = default;
+  /// True for preparations that create the grains' positions (and the cell).
+  virtual bool creates_configuration() const { return false; }
+  /// Runs (or continues) the stage.  Throws SimulationError on failure.
+  virtual void run(RunContext& ctx) = 0;
+  virtual nlohmann::json save_state() const { return nlohmann::json::object(); }
+  virtual void load_state(const nlohmann::json& /*state*/) {}
+};
+
+}  // namespace wetdem

@@ -1,0 +1,164 @@
+// wetdem/system.hpp — the simulated system and its force evaluation.
+//
+// System = grains + periodic cell + contact store + the composition of contact
+// laws + neighbour list.  compute_forces() is the only place where laws run:
+//   1. neighbour maintenance (rebuild when the criterion of neighbour.hpp says so);
+//   2. for each fixed chunk of the store: the pairs within reach are gathered
+//      into a ContactBatch, every law is called once on it, and the resulting
+//      pair forces, torques and the chunk's virial are written per pair;
+//   3. per-grain forces and torques are reduced in a fixed order (the order of
+//      the pairs in the store), so the result is bitwise the same for any
+//      number of threads; chunk virials are summed in chunk order.
+// The kernel knows no specific law and no protocol.
+#pragma once
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "wetdem/cell.hpp"
+#include "wetdem/contact_law.hpp"
+#include "wetdem/contact_store.hpp"
+#include "wetdem/neighbour.hpp"
+#include "wetdem/particles.hpp"
+
+namespace wetdem {
+
+/// A run-time failure of the simulation (blow-up, impossible geometry): the
+/// CLI exits with status 1 and keeps what was written.
+class SimulationError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// Symmetric 3×3 tensor stored as xx, yy, zz, yz, xz, xy.
+using Sym3 = std::array<double, 6>;
+
+/// A law of the composition, with the name it was loaded under.
+struct LawSlot {
+  std::string name;                         ///< module name, e.g. "hertz"
+  std::shared_ptr<const ContactLaw> law;
+  std::vector<std::size_t> columns;         ///< its history columns in the store
+};
+
+/// Statistics of the interactions at the last force evaluation.
+struct InteractionCounts {
+  std::size_t touching = 0;  ///< pairs with h > 0
+  std::size_t distant = 0;   ///< pairs with h <= 0 held by an interaction at D > 0 (zd)
+  std::size_t sliding = 0;   ///< contacts on the Coulomb cone
+  std::size_t in_range = 0;  ///< pairs evaluated
+};
+
+/// How the time step is chosen (recipe /time_step).
+struct TimeStepPolicy {
+  double dt = 0.0;        ///< > 0: fixed time step (s)
+  double fraction = 0.1;  ///< auto: dt = fraction · min over contacts sqrt(m*/k_N) ...
+  double dt_max = 0.0;    ///< ... bounded by dt_max (s), which is also used without contacts
+};
+
+/// Checks that a composition can work: each exclusive role (normal,
+/// tangential, rolling) filled at most once, every law's needs provided by a
+/// law before it.  Throws std::invalid_argument naming the laws.
+void check_composition(const std::vector<LawSlot>& laws);
+
+class System {
+ public:
+  System();
+  ~System();
+  System(const System&) = delete;
+  System& operator=(const System&) = delete;
+
+  Particles particles;
+  Cell cell;
+  ContactStore contacts;
+  NeighbourList neighbours;
+
+  double dt = 0.0;    ///< current time step (s)
+  double time = 0.0;  ///< simulated time (s)
+  long step = 0;      ///< steps done
+
+  TimeStepPolicy time_step;
+  /// Sets dt from the policy and the stiffest contact of the last force
+  /// evaluation (called by the run before every step).
+  void update_time_step();
+
+  /// A step stops with SimulationError when a deflection exceeds this
+  /// fraction of the smaller radius.
+  double max_overlap_fraction = 0.25;
+  /// Number of threads for the force loop (1 = serial).
+  int threads = 1;
+
+  /// Sets the composition (laws in recipe order).  Checks it (exclusive roles,
+  /// needs before provides) and declares the history columns; throws
+  /// std::invalid_argument naming the laws when it cannot work.  Must be
+  /// called before the first force evaluation.
+  void set_laws(std::vector<LawSlot> laws);
+  const std::vector<LawSlot>& laws() const { return laws_; }
+  /// Largest range of the composition (m).
+  double interaction_range() const;
+
+  /// Neighbour skin (m).  Invalidates the list.
+  void set_skin(double skin);
+
+  /// Evaluates all forces and torques at the current state (see file comment).
+  /// Incremental laws advance their history by one step each call, so an
+  /// integrator calls it once per step; forces_valid says whether the stored
+  /// forces belong to the current state (false after a set-up change).
+  void compute_forces();
+  bool forces_valid = false;
+  /// Forces a neighbour rebuild at the next force evaluation.
+  void invalidate_neighbours() { neighbours.valid = false; }
+
+  // -- results of the last force evaluation --
+  const Sym3& virial() const { return virial_; }  ///< Σ_{i<j} F_ij ⊗ r_ij (N m)
+  const InteractionCounts& counts() const { return counts_; }
+  /// max over pairs in contact of kn/m* (1/s²); 0 when there is no contact.
+  double max_stiffness_over_mass() const { return max_k_over_m_; }
+
+  // -- derived quantities (deterministic reductions) --
+  /// Σ_i m_i v'_i ⊗ v'_i (kg m²/s²).
+  Sym3 kinetic_tensor() const;
+  /// Stress tensor, eq. 4 (compression positive): (kinetic + virial)/Ω.
+  Sym3 stress() const;
+  /// Translational + rotational kinetic energy of the fluctuations (J).
+  double kinetic_energy() const;
+  double max_force() const;   ///< max_i |F_i| (N)
+  double max_torque() const;  ///< max_i |T_i| (N m)
+  double total_mass() const;
+  /// Solid volume Σ 4/3 π R³ over the cell volume.
+  double solid_fraction() const;
+  /// Real position of grain k, wrapped in [0, L).
+  std::array<double, 3> position(std::size_t k) const;
+
+  /// Interactions (contacts and distant menisci) per grain, from the last evaluation.
+  std::vector<int> coordination() const;
+
+  // -- checkpoint support --
+  /// Restores the results of the force evaluation saved with the state.
+  void restore_results(const Sym3& virial, const InteractionCounts& counts, double max_k_over_m);
+  /// Rebuilds the derived per-grain pair indices after the store was loaded.
+  void rebuild_pair_indices();
+
+ private:
+  struct Scratch;
+  void evaluate_chunk(std::size_t chunk, Scratch& s);
+  void reduce_forces();
+
+  std::vector<LawSlot> laws_;
+  std::vector<std::vector<double*>> law_hist_;  // per law: pointers to its history columns
+  std::vector<std::unique_ptr<Scratch>> scratch_;
+  std::vector<Sym3> chunk_virial_;
+  std::vector<double> chunk_kmax_;
+  std::vector<InteractionCounts> chunk_counts_;
+  std::vector<double> chunk_overlap_;           // max h / min(R) per chunk
+  std::vector<std::uint32_t> chunk_overlap_pair_;
+  // transposed index for the gather reduction: pairs where a grain is j
+  std::vector<std::uint32_t> by_j_start_, by_j_pair_, by_i_start_;
+  Sym3 virial_{};
+  InteractionCounts counts_{};
+  double max_k_over_m_ = 0.0;
+};
+
+}  // namespace wetdem

@@ -1,0 +1,127 @@
+// Velocity Verlet for grains and cell (the built-in integrator).
+//
+// Grains follow the homogeneous-deformation (SLLOD-type) equations for the
+// fluctuating velocity v' in a cell with strain rates ε̇_α = (dL_α/dt)/L_α:
+//     m dv'/dt = F − m ε̇ ⊙ v',    ds/dt = v' ⊘ L,    I dω/dt = T,
+// and the cell edges follow cell.hpp.  With these equations the total
+//     K + U + Σ_α ½ M_c (dL_α/dt)² + P Ω
+// is conserved for an undamped system under isotropic pressure P, since
+// d(K + U)/dt = −Ω Σ_α ε̇_α σ_αα with σ of eq. 4 (tests/test_integrator.cpp).
+// Velocity-dependent forces are evaluated with the half-step velocities.
+#include <algorithm>
+#include <cmath>
+
+#include "wetdem/integrator.hpp"
+#include "wetdem/module.hpp"
+#include "wetdem/system.hpp"
+
+namespace wetdem {
+
+void kick_cell(System& s, double tau) {
+  Cell& c = s.cell;
+  if (!c.any_stress_controlled()) {
+    for (int a = 0; a < 3; ++a) c.Ldot[a] = c.strain_rate[a] * c.L[a];
+    return;
+  }
+  const Sym3 sigma = s.stress();
+  for (int a = 0; a < 3; ++a) {
+    if (c.control[a] == AxisControl::Stress) {
+      c.Ldot[a] += tau * c.acceleration(a, sigma[a]);
+      if (c.max_strain_rate > 0.0) {
+        const double vmax = c.max_strain_rate * c.L[a];
+        c.Ldot[a] = std::clamp(c.Ldot[a], -vmax, vmax);
+      }
+    } else {
+      c.Ldot[a] = c.strain_rate[a] * c.L[a];
+    }
+  }
+}
+
+void drift_cell(System& s, double tau) {
+  Cell& c = s.cell;
+  for (int a = 0; a < 3; ++a) {
+    if (c.control[a] == AxisControl::Stress) {
+      c.L[a] += tau * c.Ldot[a];
+    } else {
+      c.L[a] *= std::exp(c.strain_rate[a] * tau);
+      c.Ldot[a] = c.strain_rate[a] * c.L[a];
+    }
+    if (!(c.L[a] > 0.0))
+      throw SimulationError("the periodic cell collapsed (edge " + std::to_string(a + 1) +
+                            " <= 0): the stress controller is unstable — reduce dt, raise the cell mass or "
+                            "bound the strain rate");
+  }
+}
+
+namespace {
+
+/// v' += tau (F/m − ε̇ ⊙ v'),  ω += tau T/I.
+void kick_grains(System& s, double tau) {
+  Particles& P = s.particles;
+  const double e0 = s.cell.rate(0), e1 = s.cell.rate(1), e2 = s.cell.rate(2);
+  const std::size_t n = P.size();
+  for (std::size_t k = 0; k < n; ++k) {
+    const double im = P.inv_mass[k], ii = P.inv_inertia[k];
+    P.vx[k] += tau * (P.fx[k] * im - e0 * P.vx[k]);
+    P.vy[k] += tau * (P.fy[k] * im - e1 * P.vy[k]);
+    P.vz[k] += tau * (P.fz[k] * im - e2 * P.vz[k]);
+    P.wx[k] += tau * P.tx[k] * ii;
+    P.wy[k] += tau * P.ty[k] * ii;
+    P.wz[k] += tau * P.tz[k] * ii;
+  }
+}
+
+/// s += tau v' ⊘ L_mid with the mid-step edges.
+void drift_grains(System& s, double tau) {
+  Particles& P = s.particles;
+  const Cell& c = s.cell;
+  double inv[3];
+  for (int a = 0; a < 3; ++a) {
+    const double Lmid = c.control[a] == AxisControl::Stress ? c.L[a] + 0.5 * tau * c.Ldot[a]
+                                                             : c.L[a] * std::exp(0.5 * tau * c.strain_rate[a]);
+    inv[a] = tau / Lmid;
+  }
+  const std::size_t n = P.size();
+  for (std::size_t k = 0; k < n; ++k) {
+    P.sx[k] += inv[0] * P.vx[k];
+    P.sy[k] += inv[1] * P.vy[k];
+    P.sz[k] += inv[2] * P.vz[k];
+  }
+}
+
+class VelocityVerlet final : public Integrator {
+ public:
+  explicit VelocityVerlet(const ParamValues&) {}
+  void step(System& s) override {
+    if (!s.forces_valid) s.compute_forces();
+    const double half = 0.5 * s.dt;
+    kick_cell(s, half);
+    kick_grains(s, half);
+    drift_grains(s, s.dt);
+    drift_cell(s, s.dt);
+    s.compute_forces();
+    kick_grains(s, half);
+    kick_cell(s, half);
+    s.time += s.dt;
+    ++s.step;
+  }
+};
+
+}  // namespace
+
+/// The built-in integrator's descriptor (found by the loader without a file).
+const ModuleDescriptor* builtin_velocity_verlet() {
+  static const ModuleDescriptor d{WETDEM_ABI_VERSION,
+                                  ModuleKind::Integrator,
+                                  "velocity_verlet",
+                                  "1.0",
+                                  "velocity Verlet for grains (SLLOD form in the deforming cell) and cell edges",
+                                  nullptr,
+                                  0,
+                                  nullptr,
+                                  nullptr,
+                                  [](const ParamValues& p) -> Integrator* { return new VelocityVerlet(p); }};
+  return &d;
+}
+
+}  // namespace wetdem

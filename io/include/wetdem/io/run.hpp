@@ -1,0 +1,93 @@
+// wetdem/io/run.hpp — how a recipe becomes a run.
+//
+//   Recipe ──build_system()──▶ System (grains, cell, laws, neighbour list)
+//          ──Run::execute()──▶ each protocol stage in turn, through RunContext
+// The output folder holds run.json (the resolved recipe, itself a valid
+// recipe, plus the wetdem version and git revision), log.txt, the protocols'
+// tables and state files, and checkpoint.bin.  `wetdem run --resume DIR`
+// rebuilds the run from DIR/run.json and continues from the checkpoint; the
+// tables are cut back to their size at the checkpoint, so the resumed run
+// writes exactly what an uninterrupted one would.
+#pragma once
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "wetdem/integrator.hpp"
+#include "wetdem/io/recipe.hpp"
+#include "wetdem/protocol.hpp"
+#include "wetdem/system.hpp"
+
+namespace wetdem::io {
+
+/// Builds the System of a recipe: grains (radii drawn from the seed, or read
+/// from /particles/file), cell, composition, neighbour skin, time-step policy.
+void build_system(const Recipe& r, System& s, int threads);
+/// Reference scales of a recipe and its system (MODEL.md §1).
+Scales make_scales(const Recipe& r, const System& s);
+
+/// Thrown by checkpoint_point() after the final checkpoint when the user
+/// asked the run to stop (SIGINT/SIGTERM).
+struct StopRequested {};
+
+class Run final : public RunContext {
+ public:
+  struct Options {
+    std::filesystem::path out;
+    int threads = 1;
+    bool overwrite = false;  ///< accept a non-empty output folder
+    bool quiet = false;      ///< no progress line
+    std::string command;     ///< command line, recorded in run.json
+  };
+  /// A new run into opt.out (refused if not empty, unless opt.overwrite).
+  Run(Recipe recipe, Options opt);
+  /// Continues the run in `dir` from its checkpoint (or from the start).
+  static std::unique_ptr<Run> resume(const std::filesystem::path& dir, Options opt);
+  ~Run() override;
+
+  /// Runs the remaining stages.  Returns 0 when finished, 3 when stopped on
+  /// request after a checkpoint.  Throws SimulationError on failure.
+  int execute();
+
+  // RunContext
+  System& system() override { return system_; }
+  Integrator& integrator() override { return *integrator_; }
+  const Scales& scales() const override { return scales_; }
+  std::uint64_t seed() const override;
+  const std::filesystem::path& output_dir() const override { return dir_; }
+  TableOutput& table(const std::string& name, const std::vector<std::string>& header) override;
+  void log(const std::string& line) override;
+  void progress(const std::string& line) override;
+  void checkpoint_point(bool force) override;
+  void write_state(const std::string& stem, double label_value) override;
+  bool stop_requested() const override;
+
+  const Recipe& recipe() const { return recipe_; }
+  /// Writes a checkpoint now.
+  void write_checkpoint();
+
+ private:
+  Run(Recipe recipe, Options opt, bool resuming);
+  void write_run_json();
+  void load_checkpoint();
+
+  Recipe recipe_;
+  Options opt_;
+  std::filesystem::path dir_;
+  System system_;
+  std::unique_ptr<Integrator> integrator_;
+  Scales scales_;
+  std::size_t stage_ = 0;
+  std::vector<nlohmann::json> stage_state_;  // restored states, consumed when a stage starts
+  std::map<std::string, std::unique_ptr<TableOutput>> tables_;
+  std::map<std::string, std::uintmax_t> resumed_sizes_;
+  std::ofstream log_;
+  std::chrono::steady_clock::time_point last_checkpoint_, last_progress_;
+  bool progress_shown_ = false;
+};
+
+}  // namespace wetdem::io

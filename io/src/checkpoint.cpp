@@ -1,0 +1,197 @@
+// Checkpoint container and System state (see wetdem/io/checkpoint.hpp).
+#include "wetdem/io/checkpoint.hpp"
+
+#include "wetdem/io/files.hpp"
+
+namespace wetdem::io {
+
+using nlohmann::json;
+namespace fs = std::filesystem;
+
+static const char kMagic[8] = {'W', 'E', 'T', 'D', 'E', 'M', 'C', 'K'};
+static constexpr std::uint32_t kFormat = 1;
+
+void CheckpointWriter::put_bytes(const std::string& name, const void* data, std::size_t bytes) {
+  const std::uint32_t n = static_cast<std::uint32_t>(name.size());
+  const std::uint64_t b = bytes;
+  buffer_.append(reinterpret_cast<const char*>(&n), sizeof n);
+  buffer_.append(name);
+  buffer_.append(reinterpret_cast<const char*>(&b), sizeof b);
+  if (bytes) buffer_.append(static_cast<const char*>(data), bytes);
+}
+
+void CheckpointWriter::put_json(const std::string& name, const json& j) {
+  const std::string s = j.dump();
+  put_bytes(name, s.data(), s.size());
+}
+
+void CheckpointWriter::commit(const fs::path& file) const {
+  std::string out(kMagic, sizeof kMagic);
+  out.append(reinterpret_cast<const char*>(&kFormat), sizeof kFormat);
+  out += buffer_;
+  write_file_atomic(file, out);
+}
+
+CheckpointReader::CheckpointReader(const fs::path& file) : file_(file) {
+  const std::string data = read_file(file);
+  auto bad = [&](const std::string& why) { return std::runtime_error("checkpoint " + file.string() + ": " + why); };
+  if (data.size() < sizeof kMagic + 4 || data.compare(0, sizeof kMagic, kMagic, sizeof kMagic) != 0)
+    throw bad("not a wetdem checkpoint");
+  std::uint32_t format;
+  std::memcpy(&format, data.data() + sizeof kMagic, 4);
+  if (format != kFormat) throw bad("format " + std::to_string(format) + ", expected " + std::to_string(kFormat));
+  std::size_t pos = sizeof kMagic + 4;
+  while (pos < data.size()) {
+    std::uint32_t n;
+    std::uint64_t b;
+    if (pos + 4 > data.size()) throw bad("truncated");
+    std::memcpy(&n, data.data() + pos, 4);
+    pos += 4;
+    if (pos + n + 8 > data.size()) throw bad("truncated");
+    std::string name = data.substr(pos, n);
+    pos += n;
+    std::memcpy(&b, data.data() + pos, 8);
+    pos += 8;
+    if (pos + b > data.size()) throw bad("truncated section " + name);
+    sections_[name] = data.substr(pos, b);
+    pos += b;
+  }
+}
+
+const std::string& CheckpointReader::section(const std::string& name) const {
+  auto it = sections_.find(name);
+  if (it == sections_.end()) throw std::runtime_error("checkpoint " + file_.string() + " has no section " + name);
+  return it->second;
+}
+
+json CheckpointReader::get_json(const std::string& name) const { return json::parse(section(name)); }
+
+namespace {
+
+template <class F>
+void each_particle_column(F f, const Particles& p) {
+  f("sx", p.sx); f("sy", p.sy); f("sz", p.sz); f("vx", p.vx); f("vy", p.vy); f("vz", p.vz);
+  f("wx", p.wx); f("wy", p.wy); f("wz", p.wz); f("fx", p.fx); f("fy", p.fy); f("fz", p.fz);
+  f("tx", p.tx); f("ty", p.ty); f("tz", p.tz); f("radius", p.radius); f("mass", p.mass);
+  f("inertia", p.inertia); f("inv_mass", p.inv_mass); f("inv_inertia", p.inv_inertia);
+}
+
+template <class F>
+void each_pair_result(F f, const ContactStore& c) {
+  f("fx", c.fx); f("fy", c.fy); f("fz", c.fz); f("fn", c.fn); f("tix", c.tix); f("tiy", c.tiy);
+  f("tiz", c.tiz); f("tjx", c.tjx); f("tjy", c.tjy); f("tjz", c.tjz);
+}
+
+template <class T>
+std::vector<T>& mut(const std::vector<T>& v) { return const_cast<std::vector<T>&>(v); }
+
+}  // namespace
+
+void save_system(CheckpointWriter& w, const System& s) {
+  each_particle_column([&](const char* n, const std::vector<double>& v) { w.put(std::string("particles/") + n, v); },
+                       s.particles);
+  w.put("particles/id", s.particles.id);
+  const Cell& c = s.cell;
+  std::vector<double> cell = {c.L[0], c.L[1], c.L[2], c.Ldot[0], c.Ldot[1], c.Ldot[2],
+                              c.target_stress[0], c.target_stress[1], c.target_stress[2],
+                              c.strain_rate[0], c.strain_rate[1], c.strain_rate[2],
+                              c.mass, c.viscosity, c.max_strain_rate};
+  w.put("cell/values", cell);
+  std::vector<std::uint8_t> ctrl = {std::uint8_t(c.control[0]), std::uint8_t(c.control[1]), std::uint8_t(c.control[2])};
+  w.put("cell/control", ctrl);
+  const ContactStore& k = s.contacts;
+  w.put("contacts/i", k.i);
+  w.put("contacts/j", k.j);
+  w.put("contacts/shx", k.shx);
+  w.put("contacts/shy", k.shy);
+  w.put("contacts/shz", k.shz);
+  w.put("contacts/state", k.state);
+  each_pair_result([&](const char* n, const std::vector<double>& v) { w.put(std::string("contacts/") + n, v); }, k);
+  for (std::size_t col = 0; col < k.n_columns(); ++col) w.put("contacts/history/" + k.names[col], k.history[col]);
+  w.put_json("contacts/columns", k.names);
+  const NeighbourList& nl = s.neighbours;
+  w.put("neighbours/ref_sx", nl.ref_sx);
+  w.put("neighbours/ref_sy", nl.ref_sy);
+  w.put("neighbours/ref_sz", nl.ref_sz);
+  const InteractionCounts& n = s.counts();
+  json sys = {{"step", s.step},
+              {"forces_valid", s.forces_valid},
+              {"neighbours", {{"rebuilds", nl.rebuilds_}, {"valid", nl.valid}}},
+              {"counts", {n.touching, n.distant, n.sliding, n.in_range}}};
+  w.put_json("system", sys);
+  // Floating-point state as raw bits.
+  std::vector<double> values = {s.dt,     s.time,   s.max_stiffness_over_mass(), nl.ref_L[0], nl.ref_L[1],
+                                nl.ref_L[2], nl.skin, nl.range};
+  values.insert(values.end(), s.virial().begin(), s.virial().end());
+  w.put("system/values", values);
+}
+
+void load_system(const CheckpointReader& r, System& s) {
+  each_particle_column(
+      [&](const char* n, const std::vector<double>& v) { r.get(std::string("particles/") + n, mut(v)); }, s.particles);
+  r.get("particles/id", s.particles.id);
+  std::vector<double> cell;
+  r.get("cell/values", cell);
+  if (cell.size() != 15) throw std::runtime_error("checkpoint: bad cell section");
+  Cell& c = s.cell;
+  for (int a = 0; a < 3; ++a) {
+    c.L[a] = cell[a];
+    c.Ldot[a] = cell[3 + a];
+    c.target_stress[a] = cell[6 + a];
+    c.strain_rate[a] = cell[9 + a];
+  }
+  c.mass = cell[12];
+  c.viscosity = cell[13];
+  c.max_strain_rate = cell[14];
+  std::vector<std::uint8_t> ctrl;
+  r.get("cell/control", ctrl);
+  for (int a = 0; a < 3; ++a) c.control[a] = AxisControl(ctrl.at(a));
+  ContactStore& k = s.contacts;
+  const std::vector<std::string> names = r.get_json("contacts/columns").get<std::vector<std::string>>();
+  if (names != k.names) {
+    std::string want, got;
+    for (const auto& x : k.names) want += " " + x;
+    for (const auto& x : names) got += " " + x;
+    throw std::runtime_error("checkpoint history columns [" + got + " ] do not match the recipe's laws [" + want +
+                             " ]");
+  }
+  r.get("contacts/i", k.i);
+  k.resize(k.i.size());
+  r.get("contacts/j", k.j);
+  r.get("contacts/shx", k.shx);
+  r.get("contacts/shy", k.shy);
+  r.get("contacts/shz", k.shz);
+  r.get("contacts/state", k.state);
+  each_pair_result([&](const char* n, const std::vector<double>& v) { r.get(std::string("contacts/") + n, mut(v)); },
+                   k);
+  for (std::size_t col = 0; col < k.n_columns(); ++col) r.get("contacts/history/" + k.names[col], k.history[col]);
+  NeighbourList& nl = s.neighbours;
+  r.get("neighbours/ref_sx", nl.ref_sx);
+  r.get("neighbours/ref_sy", nl.ref_sy);
+  r.get("neighbours/ref_sz", nl.ref_sz);
+  const json sys = r.get_json("system");
+  std::vector<double> values;
+  r.get("system/values", values);
+  if (values.size() != 14) throw std::runtime_error("checkpoint: bad system section");
+  s.dt = values[0];
+  s.time = values[1];
+  for (int a = 0; a < 3; ++a) nl.ref_L[a] = values[3 + a];
+  nl.skin = values[6];
+  nl.range = values[7];
+  s.step = sys.at("step").get<long>();
+  nl.rebuilds_ = sys.at("neighbours").at("rebuilds").get<long>();
+  nl.valid = sys.at("neighbours").at("valid").get<bool>();
+  InteractionCounts n;
+  const json& cn = sys.at("counts");
+  n.touching = cn.at(0);
+  n.distant = cn.at(1);
+  n.sliding = cn.at(2);
+  n.in_range = cn.at(3);
+  Sym3 v{};
+  for (int q = 0; q < 6; ++q) v[q] = values[8 + q];
+  s.restore_results(v, n, values[2]);
+  s.forces_valid = sys.at("forces_valid").get<bool>();
+  s.rebuild_pair_indices();
+}
+
+}  // namespace wetdem::io

@@ -1,0 +1,309 @@
+// The run driver (see wetdem/io/run.hpp).
+#include "wetdem/io/run.hpp"
+
+#include <unistd.h>
+
+#include <atomic>
+#include <csignal>
+#include <ctime>
+#include <iostream>
+#include <sstream>
+
+#include "wetdem/io/checkpoint.hpp"
+#include "wetdem/io/files.hpp"
+#include "wetdem/io/snapshot.hpp"
+#include "wetdem/random.hpp"
+#include "wetdem/version.hpp"
+
+namespace wetdem::io {
+
+using nlohmann::json;
+namespace fs = std::filesystem;
+
+namespace {
+
+std::atomic<int> g_stop_signal{0};
+extern "C" void on_stop_signal(int sig) { g_stop_signal = sig; }
+
+/// An append-only CSV table.
+class CsvTable final : public TableOutput {
+ public:
+  CsvTable(fs::path path, const std::vector<std::string>& header, bool append) : path_(std::move(path)) {
+    out_.open(path_, append ? std::ios::app : std::ios::trunc);
+    if (!out_) throw std::runtime_error("cannot write " + path_.string());
+    if (!append) write_row(header);
+  }
+  void write_row(const std::vector<std::string>& cells) override {
+    for (std::size_t k = 0; k < cells.size(); ++k) out_ << (k ? "," : "") << cells[k];
+    out_ << '\n';
+    out_.flush();
+    if (!out_) throw std::runtime_error("cannot write " + path_.string());
+  }
+  const fs::path& path() const override { return path_; }
+
+ private:
+  fs::path path_;
+  std::ofstream out_;
+};
+
+std::string now_iso() {
+  std::time_t t = std::time(nullptr);
+  char buf[64];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&t));
+  return buf;
+}
+
+const char* kCheckpoint = "checkpoint.bin";
+
+}  // namespace
+
+Run::Run(Recipe recipe, Options opt) : Run(std::move(recipe), std::move(opt), false) {}
+
+Run::Run(Recipe recipe, Options opt, bool resuming) : recipe_(std::move(recipe)), opt_(std::move(opt)), dir_(opt_.out) {
+  std::error_code ec;
+  if (!resuming) {
+    if (fs::exists(dir_, ec) && !fs::is_directory(dir_, ec))
+      throw RecipeError("", "--out " + dir_.string() + " exists and is not a folder");
+    if (fs::is_directory(dir_, ec) && !fs::is_empty(dir_, ec) && !opt_.overwrite)
+      throw RecipeError("", "output folder " + dir_.string() +
+                                " is not empty: wetdem does not overwrite results it did not write. Choose another "
+                                "--out, resume it with --resume, or pass --overwrite");
+    fs::create_directories(dir_, ec);
+    if (ec) throw std::runtime_error("cannot create " + dir_.string() + ": " + ec.message());
+  }
+  log_.open(dir_ / "log.txt", std::ios::app);
+  build_system(recipe_, system_, opt_.threads);
+  scales_ = make_scales(recipe_, system_);
+  integrator_.reset(recipe_.integrator.info.descriptor->create_integrator(recipe_.integrator.params));
+  stage_state_.assign(recipe_.protocols.size(), json());
+  last_checkpoint_ = last_progress_ = std::chrono::steady_clock::now();
+  if (!resuming) write_run_json();
+}
+
+Run::~Run() = default;
+
+std::unique_ptr<Run> Run::resume(const fs::path& dir, Options opt) {
+  const fs::path rj = dir / "run.json";
+  if (!fs::exists(rj)) throw RecipeError("", "--resume " + dir.string() + ": no run.json (not a wetdem output folder)");
+  json j = json::parse(read_file(rj));
+  Recipe r = parse_recipe(std::move(j), dir);
+  r.file = rj;
+  opt.out = dir;
+  std::unique_ptr<Run> run(new Run(std::move(r), std::move(opt), true));
+  run->load_checkpoint();
+  return run;
+}
+
+void Run::write_run_json() {
+  json j = recipe_.resolved;
+  json mods = json::array();
+  auto add = [&](const ModuleUse& u) {
+    mods.push_back({{"kind", to_string(u.info.descriptor->kind)},
+                    {"name", u.name},
+                    {"version", u.info.descriptor->version},
+                    {"file", u.info.file.string()}});
+  };
+  for (const auto& u : recipe_.laws) add(u);
+  add(recipe_.integrator);
+  for (const auto& u : recipe_.protocols) add(u);
+  auto num = [](double x) { return std::isfinite(x) ? json(x) : json(nullptr); };
+  j["wetdem"] = {{"version", WETDEM_VERSION},
+                 {"git_revision", WETDEM_GIT_REVISION},
+                 {"abi", kAbiVersion},
+                 {"recipe_file", recipe_.file.string()},
+                 {"command", opt_.command},
+                 {"threads", opt_.threads},
+                 {"started", now_iso()},
+                 {"modules", mods},
+                 {"scales",
+                  {{"a", num(scales_.a)},
+                   {"rho", num(scales_.rho)},
+                   {"m_a", num(scales_.m_a)},
+                   {"F0", num(scales_.F0)},
+                   {"D_r", num(scales_.D_r)},
+                   {"V_star", num(scales_.V_star())},
+                   {"E", num(scales_.E)},
+                   {"nu", num(scales_.nu)},
+                   {"K_N", num(scales_.K_N)}}}};
+  write_file_atomic(dir_ / "run.json", j.dump(2) + "\n");
+}
+
+std::uint64_t Run::seed() const { return derive_seed(recipe_.seed, "stage" + std::to_string(stage_)); }
+
+TableOutput& Run::table(const std::string& name, const std::vector<std::string>& header) {
+  if (auto it = tables_.find(name); it != tables_.end()) return *it->second;
+  const bool append = resumed_sizes_.count(name) > 0;
+  auto t = std::make_unique<CsvTable>(dir_ / name, header, append);
+  return *tables_.emplace(name, std::move(t)).first->second;
+}
+
+void Run::log(const std::string& line) {
+  if (progress_shown_ && isatty(STDERR_FILENO)) std::cerr << "\r\033[K";
+  progress_shown_ = false;
+  std::cerr << line << std::endl;
+  log_ << now_iso() << " " << line << std::endl;
+}
+
+void Run::progress(const std::string& line) {
+  if (opt_.quiet) return;
+  const auto now = std::chrono::steady_clock::now();
+  if (std::chrono::duration<double>(now - last_progress_).count() < recipe_.output.progress_seconds) return;
+  last_progress_ = now;
+  if (isatty(STDERR_FILENO)) {
+    std::cerr << "\r\033[K" << line << std::flush;
+    progress_shown_ = true;
+  } else {
+    std::cerr << line << '\n' << std::flush;
+  }
+}
+
+bool Run::stop_requested() const { return g_stop_signal.load() != 0; }
+
+void Run::checkpoint_point(bool force) {
+  const auto now = std::chrono::steady_clock::now();
+  const double minutes = std::chrono::duration<double>(now - last_checkpoint_).count() / 60.0;
+  const bool due = recipe_.output.checkpoint_minutes > 0 && minutes >= recipe_.output.checkpoint_minutes;
+  if (force || due || stop_requested()) write_checkpoint();
+  if (stop_requested()) throw StopRequested{};
+}
+
+void Run::write_checkpoint() {
+  CheckpointWriter w;
+  json tables = json::object();
+  for (const auto& [name, t] : tables_) tables[name] = fs::file_size(t->path());
+  json stages = json::array();
+  for (std::size_t k = 0; k < recipe_.protocol_objects.size(); ++k)
+    stages.push_back(k == stage_ ? recipe_.protocol_objects[k]->save_state() : json());
+  w.put_json("meta", {{"wetdem", WETDEM_VERSION},
+                      {"git_revision", WETDEM_GIT_REVISION},
+                      {"stage", stage_},
+                      {"stage_state", stages},
+                      {"integrator", integrator_->save_state()},
+                      {"tables", tables},
+                      {"written", now_iso()}});
+  save_system(w, system_);
+  w.commit(dir_ / kCheckpoint);
+  last_checkpoint_ = std::chrono::steady_clock::now();
+}
+
+void Run::load_checkpoint() {
+  const fs::path f = dir_ / kCheckpoint;
+  if (!fs::exists(f)) {
+    log("resume: no checkpoint in " + dir_.string() + ", starting from the beginning");
+    return;
+  }
+  CheckpointReader r(f);
+  const json meta = r.get_json("meta");
+  load_system(r, system_);
+  stage_ = meta.at("stage").get<std::size_t>();
+  const json& st = meta.at("stage_state");
+  for (std::size_t k = 0; k < st.size() && k < stage_state_.size(); ++k) stage_state_[k] = st[k];
+  integrator_->load_state(meta.at("integrator"));
+  for (auto it = meta.at("tables").begin(); it != meta.at("tables").end(); ++it) {
+    const std::uintmax_t size = it.value().get<std::uintmax_t>();
+    truncate_file(dir_ / it.key(), size);
+    resumed_sizes_[it.key()] = size;
+  }
+  std::ostringstream m;
+  m << "resumed from " << f.string() << " (stage " << stage_ << ", step " << system_.step << ", t = " << system_.time
+    << " s)";
+  log(m.str());
+}
+
+void Run::write_state(const std::string& stem, double label_value) {
+  if (!recipe_.output.vtk && !recipe_.output.xyz) return;
+  const System& s = system_;
+  const Particles& p = s.particles;
+  const std::size_t n = p.size();
+  std::vector<double> x(n), y(n), z(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    const auto r = s.position(k);
+    x[k] = r[0];
+    y[k] = r[1];
+    z[k] = r[2];
+  }
+  const std::vector<int> coord = s.coordination();
+  const ContactStore& c = s.contacts;
+  std::vector<std::uint32_t> ci, cj;
+  std::vector<double> dx, dy, dz, fn, ftx, fty, ftz;
+  std::vector<std::uint8_t> kind;
+  for (std::size_t q = 0; q < c.size(); ++q) {
+    const std::uint8_t f = c.state[q];
+    if (!(f & kInRange) || !(f & (kTouching | kDistant))) continue;
+    const std::uint32_t a = c.i[q], b = c.j[q];
+    const double d[3] = {s.cell.L[0] * (p.sx[b] + c.shx[q] - p.sx[a]), s.cell.L[1] * (p.sy[b] + c.shy[q] - p.sy[a]),
+                         s.cell.L[2] * (p.sz[b] + c.shz[q] - p.sz[a])};
+    const double r = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+    ci.push_back(a);
+    cj.push_back(b);
+    dx.push_back(d[0]);
+    dy.push_back(d[1]);
+    dz.push_back(d[2]);
+    fn.push_back(c.fn[q]);
+    const double nx = d[0] / r, ny = d[1] / r, nz = d[2] / r;
+    ftx.push_back(c.fx[q] - c.fn[q] * nx);
+    fty.push_back(c.fy[q] - c.fn[q] * ny);
+    ftz.push_back(c.fz[q] - c.fn[q] * nz);
+    kind.push_back((f & kTouching) ? 0 : 1);
+  }
+  SnapshotView v;
+  v.n = n;
+  v.x = x.data(); v.y = y.data(); v.z = z.data();
+  v.radius = p.radius.data();
+  v.vx = p.vx.data(); v.vy = p.vy.data(); v.vz = p.vz.data();
+  v.wx = p.wx.data(); v.wy = p.wy.data(); v.wz = p.wz.data();
+  v.fx = p.fx.data(); v.fy = p.fy.data(); v.fz = p.fz.data();
+  v.id = p.id.data();
+  v.coordination = coord.data();
+  for (int a = 0; a < 3; ++a) v.L[a] = s.cell.L[a];
+  v.time = s.time;
+  v.step = s.step;
+  v.m = ci.size();
+  v.ci = ci.data(); v.cj = cj.data();
+  v.dx = dx.data(); v.dy = dy.data(); v.dz = dz.data();
+  v.fn = fn.data();
+  v.ftx = ftx.data(); v.fty = fty.data(); v.ftz = ftz.data();
+  v.kind = kind.data();
+  const fs::path states = dir_ / "states";
+  fs::create_directories(states);
+  if (recipe_.output.vtk) write_vtk_snapshot(states, stem, "states", label_value, v);
+  if (recipe_.output.xyz) write_xyz_snapshot(states / (stem + ".xyz"), v);
+}
+
+int Run::execute() {
+  g_stop_signal = 0;
+  auto old_int = std::signal(SIGINT, on_stop_signal);
+  auto old_term = std::signal(SIGTERM, on_stop_signal);
+  struct Restore {
+    decltype(old_int) i, t;
+    ~Restore() {
+      std::signal(SIGINT, i);
+      std::signal(SIGTERM, t);
+    }
+  } restore{old_int, old_term};
+  try {
+    for (; stage_ < recipe_.protocol_objects.size(); ++stage_) {
+      Protocol& p = *recipe_.protocol_objects[stage_];
+      if (!stage_state_[stage_].is_null()) {
+        p.load_state(stage_state_[stage_]);
+        stage_state_[stage_] = json();
+      }
+      log("stage " + std::to_string(stage_) + ": " + recipe_.protocols[stage_].name);
+      p.run(*this);
+      if (stage_ + 1 < recipe_.protocol_objects.size()) {
+        ++stage_;
+        write_checkpoint();  // the next stage starts from a checkpoint
+        --stage_;
+      }
+    }
+  } catch (const StopRequested&) {
+    log("stopped on request at step " + std::to_string(system_.step) + "; continue with: wetdem run --resume " +
+        dir_.string());
+    return 3;
+  }
+  write_checkpoint();
+  log("finished: " + std::to_string(system_.step) + " steps, t = " + fmt(system_.time) + " s");
+  return 0;
+}
+
+}  // namespace wetdem::io

@@ -1,0 +1,43 @@
+// protocols/support — helpers shared by the protocol modules (linked into
+// each of them): number formatting for tables, stepping with the run's
+// time-step policy, progress text.
+#pragma once
+#include <chrono>
+#include <string>
+
+#include "wetdem/integrator.hpp"
+#include "wetdem/protocol.hpp"
+#include "wetdem/system.hpp"
+
+namespace wetdem::protocols {
+
+/// Shortest decimal form that reads back to the same double (CSV cells).
+std::string num(double x);
+std::string num(long long x);
+inline std::string num(long x) { return num(static_cast<long long>(x)); }
+inline std::string num(std::size_t x) { return num(static_cast<long long>(x)); }
+inline std::string num(int x) { return num(static_cast<long long>(x)); }
+
+/// One time step: time-step policy, then the integrator.
+inline void advance(RunContext& ctx) {
+  System& s = ctx.system();
+  s.update_time_step();
+  ctx.integrator().step(s);
+}
+
+/// Mean pressure (σ_xx + σ_yy + σ_zz)/3 of a stress tensor.
+inline double pressure(const Sym3& s) { return (s[0] + s[1] + s[2]) / 3.0; }
+
+/// Measures a rate (steps per second of wall time) and formats an ETA.
+class Pace {
+ public:
+  Pace() : t0_(std::chrono::steady_clock::now()) {}
+  double seconds() const { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count(); }
+  /// "12.3 s", "4 min 05 s", "1 h 02 min".
+  static std::string duration(double seconds);
+
+ private:
+  std::chrono::steady_clock::time_point t0_;
+};
+
+}  // namespace wetdem::protocols
