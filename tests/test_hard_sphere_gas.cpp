@@ -212,8 +212,9 @@ TEST(HardSphereGas, NearContactStructureIsThatOfTheEquilibriumFluid) {
   EXPECT_LT(fraction, 0.10);
   // Contact value: pairs in σ ≤ r < 1.01σ against an ideal gas, i.e. the mean
   // of g(r) over the shell, vs Carnahan–Starling g(σ) = 4.66 (the shell mean is
-  // ~3 % lower as g decreases; ≈ 490 pairs, ±5 % counting noise).  Too fast a
-  // growth (γ = 0.3) gives +25…35 %; a lattice or RSA set gives ~0.
+  // ~3 % lower as g decreases; ≈ 490 pairs).  Measured ratio over 8 seeds:
+  // 0.97 ± 0.04.  Too fast a growth (γ = 0.3) gives 1.25…1.34, and a lattice or
+  // an RSA-like set of separated spheres gives ~0.
   const double phi = 0.45, n = 2000.0, L = dense_gas().L;
   const double ideal = 0.5 * n * (n / (L * L * L)) * 4.0 / 3.0 * kPi * 8.0 * (std::pow(1.01, 3) - 1.0);
   const double g_contact = static_cast<double>(s.shell) / ideal;

@@ -213,9 +213,9 @@ void System::evaluate_chunk(std::size_t chunk, Scratch& s) {
     vir[0] += Fx * dx;
     vir[1] += Fy * dy;
     vir[2] += Fz * dz;
-    vir[3] += Fy * dz;
-    vir[4] += Fx * dz;
-    vir[5] += Fx * dy;
+    vir[3] += 0.5 * (Fy * dz + Fz * dy);  // symmetric part: F ⊗ r is symmetric only at equilibrium
+    vir[4] += 0.5 * (Fx * dz + Fz * dx);
+    vir[5] += 0.5 * (Fx * dy + Fy * dx);
     ++cnt.in_range;
     if (f & kTouching) {
       ++cnt.touching;

@@ -24,16 +24,27 @@ void apply_override(json& recipe, const std::string& assignment) {
   } catch (const json::exception& e) {
     throw RecipeError(ptr, "--set: not a valid JSON pointer");
   }
-  const json::json_pointer parent = jp.parent_pointer();
-  if (!recipe.contains(parent)) throw RecipeError(ptr, "--set: there is no " + parent.to_string() + " in the recipe");
-  json& p = recipe[parent];
-  if (p.is_array()) {
-    const std::string last = jp.back();
-    if (last != "-" && (last.empty() || last.find_first_not_of("0123456789") != std::string::npos ||
-                        std::stoul(last) >= p.size()))
-      throw RecipeError(ptr, "--set: index out of range of the array " + parent.to_string());
-  } else if (!p.is_object()) {
-    throw RecipeError(ptr, "--set: " + parent.to_string() + " is not an object or an array");
+  // Walk the pointer: array indices must exist; missing objects are created
+  // (an unknown key is then refused by the validation like any other).
+  const json* node = &recipe;
+  std::string walked;
+  json::json_pointer cur;
+  std::vector<std::string> tokens;
+  for (json::json_pointer p = jp; !p.empty(); p = p.parent_pointer()) tokens.insert(tokens.begin(), p.back());
+  for (std::size_t t = 0; t < tokens.size() && node; ++t) {
+    const std::string& tok = tokens[t];
+    if (node->is_array()) {
+      const bool last = t + 1 == tokens.size();
+      const bool index = !tok.empty() && tok.find_first_not_of("0123456789") == std::string::npos;
+      if (!(last && tok == "-") && !(index && std::stoul(tok) < node->size()))
+        throw RecipeError(ptr, "--set: index out of range of the array " + (walked.empty() ? "/" : walked));
+      node = tok == "-" ? nullptr : &(*node)[std::stoul(tok)];
+    } else if (node->is_object()) {
+      node = node->contains(tok) ? &(*node)[tok] : nullptr;
+    } else {
+      throw RecipeError(ptr, "--set: " + walked + " is not an object or an array");
+    }
+    walked += "/" + tok;
   }
   recipe[jp] = value;
 }

@@ -478,9 +478,10 @@ void GrowingSpheres::run() {
     if (e.j >= 0) {
       if (++collisions_ > max_collisions_) {
         std::ostringstream msg;
-        msg << "make_hard_sphere_gas: event bound max_events = " << max_collisions_
-            << " exceeded at solid fraction "
-            << std::pow(lambda(t_now_), 3) << " of the final one (raise max_events or the growth rate)";
+        msg << "make_hard_sphere_gas: more than max_events = " << max_collisions_
+            << " collisions before reaching the target (growth stopped at phi/phi_target = "
+            << std::pow(lambda(t_now_), 3)
+            << "); the packing may have jammed: use a smaller growth_rate or more spheres, or raise max_events";
         throw std::runtime_error(msg.str());
       }
       collide(e);

@@ -112,7 +112,8 @@ class System {
   void invalidate_neighbours() { neighbours.valid = false; }
 
   // -- results of the last force evaluation --
-  const Sym3& virial() const { return virial_; }  ///< Σ_{i<j} F_ij ⊗ r_ij (N m)
+  /// Σ_{i<j} F_ij ⊗ r_ij (N m), symmetric part (F_ij: force by i on j, r_ij = r_j − r_i).
+  const Sym3& virial() const { return virial_; }
   const InteractionCounts& counts() const { return counts_; }
   /// max over pairs in contact of kn/m* (1/s²); 0 when there is no contact.
   double max_stiffness_over_mass() const { return max_k_over_m_; }

@@ -1,0 +1,130 @@
+// The wetdem command line: exit statuses, messages, run.json, refusal to
+// overwrite, blow-up handling, `check` and `modules`.
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include "cli.hpp"
+#include "test_support.hpp"
+
+using namespace wetdem::test;
+namespace fs = std::filesystem;
+
+namespace {
+
+#define EXPECT_HAS(text, piece) EXPECT_NE((text).find(piece), std::string::npos) << "output was:\n" << (text)
+
+/// A folder with grains.csv (27 grains, touching neighbours) and recipe.json.
+fs::path recipe_dir(const std::string& name, const std::string& extra_protocol_json = "",
+                    double dt = 1e-3) {
+  const fs::path d = fresh_dir(name);
+  std::string csv = "id,x,y,z,diameter\n";
+  int id = 0;
+  for (int a = 0; a < 3; ++a)
+    for (int b = 0; b < 3; ++b)
+      for (int c = 0; c < 3; ++c)
+        csv += std::to_string(id++) + "," + std::to_string(0.98 * a + 0.5) + "," + std::to_string(0.98 * b + 0.5) +
+               "," + std::to_string(0.98 * c + 0.5) + ",1\n";
+  write_text(d / "grains.csv", csv);
+  write_text(d / "recipe.json", R"({
+  "title": "cli test",
+  "particles": {"file": "grains.csv", "density": 1.0},
+  "cell": {"L": [2.94, 2.94, 2.94]},
+  "contact_laws": [{"law": "linear", "K_N": 1000.0, "mu": 0.3}, {"law": "viscous", "zeta": 0.3}],
+  "time_step": {"dt": )" + std::to_string(dt) + R"(},
+  "neighbour": {"skin_over_a": 0.1},
+  "protocol": [{"protocol": "dynamics", "steps": 300, "every": 50)" + extra_protocol_json + R"(}]
+})");
+  return d;
+}
+
+}  // namespace
+
+TEST(Cli, VersionAndHelp) {
+  auto r = wetdem_cli("--version");
+  EXPECT_EQ(r.status, 0);
+  EXPECT_HAS(r.output, "wetdem ");
+  EXPECT_HAS(r.output, "module ABI");
+  r = wetdem_cli("run --help");
+  EXPECT_EQ(r.status, 0);
+  EXPECT_HAS(r.output, "--resume");
+  r = wetdem_cli("frobnicate");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_HAS(r.output, "unknown command 'frobnicate'");
+  r = wetdem_cli("run --no-such-option");
+  EXPECT_EQ(r.status, 2);
+}
+
+TEST(Cli, RunWritesResultsAndResolvedRecipe) {
+  const fs::path d = recipe_dir("cli_run");
+  const auto r = wetdem_cli("run " + (d / "recipe.json").string() + " --out " + (d / "out").string() +
+                            " --set /protocol/0/steps=200 -q");
+  ASSERT_EQ(r.status, 0) << r.output;
+  const auto run = nlohmann::json::parse(read_text(d / "out/run.json"));
+  EXPECT_EQ(run["protocol"][0]["steps"], 200);          // the override
+  EXPECT_EQ(run["contact_laws"][0]["K_T_over_K_N"], 1.0);  // a default, filled in
+  EXPECT_TRUE(run["wetdem"].contains("version"));
+  EXPECT_TRUE(run["wetdem"].contains("git_revision"));
+  EXPECT_EQ(run["wetdem"]["modules"][0]["name"], "linear");
+  const std::string csv = read_text(d / "out/dynamics.csv");
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 1 + 5);  // header, steps 0..200 every 50
+  EXPECT_TRUE(fs::exists(d / "out/checkpoint.bin"));
+  // run.json is itself a valid recipe
+  const auto again = wetdem_cli("check " + (d / "out/run.json").string());
+  EXPECT_EQ(again.status, 0) << again.output;
+}
+
+TEST(Cli, NonEmptyOutputFolderIsRefusedAndLeftIntact) {
+  const fs::path d = recipe_dir("cli_nonempty");
+  fs::create_directories(d / "out");
+  write_text(d / "out/precious.txt", "do not touch");
+  auto r = wetdem_cli("run " + (d / "recipe.json").string() + " --out " + (d / "out").string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_HAS(r.output, "is not empty");
+  EXPECT_EQ(read_text(d / "out/precious.txt"), "do not touch");
+  EXPECT_FALSE(fs::exists(d / "out/run.json"));
+  r = wetdem_cli("run " + (d / "recipe.json").string() + " --out " + (d / "out").string() + " --overwrite -q");
+  EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_EQ(read_text(d / "out/precious.txt"), "do not touch");
+}
+
+TEST(Cli, BadRecipeExitsWithStatus2AndThePointer) {
+  const fs::path d = recipe_dir("cli_bad");
+  auto r = wetdem_cli("check " + (d / "recipe.json").string() + " --set /contact_laws/0/mu=-0.3");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_HAS(r.output, "/contact_laws/0/mu: must be >= 0, got -0.3");
+  r = wetdem_cli("run " + (d / "recipe.json").string() + " --out " + (d / "out").string() +
+                 " --set /contact_laws/1/zeta=-1");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_HAS(r.output, "/contact_laws/1/zeta: must be >= 0, got -1");
+  EXPECT_FALSE(fs::exists(d / "out")) << "nothing is written for a bad recipe";
+  write_text(d / "broken.json", "{ \"particles\": ");
+  r = wetdem_cli("check " + (d / "broken.json").string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_HAS(r.output, "is not valid JSON");
+  r = wetdem_cli("check " + (d / "missing.json").string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_HAS(r.output, "cannot read recipe");
+}
+
+TEST(Cli, BlowUpStopsWithStatus1NamingTheTimeStepAndKeepsOutputs) {
+  // dt = 0.2 s against sqrt(m*/K_N) ≈ 0.016 s: the overlaps explode.
+  const fs::path d = recipe_dir("cli_blowup", "", 0.2);
+  const auto r = wetdem_cli("run " + (d / "recipe.json").string() + " --out " + (d / "out").string() + " -q");
+  EXPECT_EQ(r.status, 1) << r.output;
+  EXPECT_HAS(r.output, "blew up");
+  EXPECT_HAS(r.output, "time step");
+  EXPECT_TRUE(fs::exists(d / "out/run.json"));
+  EXPECT_TRUE(fs::exists(d / "out/log.txt"));
+  EXPECT_GE(read_text(d / "out/dynamics.csv").size(), 10u) << "rows written before the blow-up stay";
+}
+
+TEST(Cli, ModulesListsLawsWithParametersAndUnits) {
+  const auto r = wetdem_cli("modules");
+  EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_HAS(r.output, "contact_law linear");
+  EXPECT_HAS(r.output, "K_N");
+  EXPECT_HAS(r.output, "N/m");
+  EXPECT_HAS(r.output, "protocol dynamics");
+  EXPECT_HAS(r.output, "integrator velocity_verlet");
+}

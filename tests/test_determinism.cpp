@@ -1,0 +1,149 @@
+// Determinism: bitwise identical results for 1 and 2 threads and from run to
+// run; a run killed (SIGKILL) or stopped (SIGTERM) and resumed writes exactly
+// the same time series as one that was not interrupted.
+#include <gtest/gtest.h>
+
+#include <signal.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstring>
+#include <thread>
+
+#include "cli.hpp"
+#include "test_support.hpp"
+#include "wetdem/random.hpp"
+
+using namespace wetdem;
+namespace fs = std::filesystem;
+
+namespace {
+
+void agitated_dense_system(System& s, int threads) {
+  auto g = test::random_grains(1200, 13.0, 0.4, 0.6, 21, false);
+  Rng rng(5);
+  for (auto& q : g) q.v = {rng.normal(), rng.normal(), rng.normal()};
+  test::setup(s, {13, 13, 13}, g, {{"linear", {{"K_N", 2e3}, {"mu", 0.4}}}, {"viscous", {{"zeta", 0.2}}}}, 1.0, 0.2);
+  s.max_overlap_fraction = 1.0;
+  s.threads = threads;
+  s.dt = 5e-4;
+  s.cell.set_isotropic_pressure(1.0);  // the cell moves too
+  s.cell.mass = 10.0;
+}
+
+bool same_bits(const std::vector<double>& a, const std::vector<double>& b) {
+  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
+}
+
+void expect_identical(const System& a, const System& b) {
+  const Particles &p = a.particles, &q = b.particles;
+  EXPECT_TRUE(same_bits(p.sx, q.sx) && same_bits(p.sy, q.sy) && same_bits(p.sz, q.sz)) << "positions differ";
+  EXPECT_TRUE(same_bits(p.vx, q.vx) && same_bits(p.vy, q.vy) && same_bits(p.vz, q.vz)) << "velocities differ";
+  EXPECT_TRUE(same_bits(p.wx, q.wx) && same_bits(p.fx, q.fx) && same_bits(p.tz, q.tz)) << "spins/forces differ";
+  EXPECT_EQ(std::memcmp(a.cell.L.data(), b.cell.L.data(), sizeof(double) * 3), 0) << "cell differs";
+  ASSERT_EQ(a.contacts.size(), b.contacts.size());
+  for (std::size_t c = 0; c < a.contacts.n_columns(); ++c)
+    EXPECT_TRUE(same_bits(a.contacts.history[c], b.contacts.history[c])) << "history column " << c;
+}
+
+void run(System& s, int steps) {
+  auto vv = test::make_verlet();
+  for (int k = 0; k < steps; ++k) vv->step(s);
+}
+
+}  // namespace
+
+TEST(Determinism, OneAndTwoThreadsGiveTheSameBits) {
+  System a, b;
+  agitated_dense_system(a, 1);
+  agitated_dense_system(b, 2);
+  run(a, 400);
+  run(b, 400);
+  ASSERT_GT(a.neighbours.rebuilds(), 2);
+  ASSERT_GT(a.counts().sliding, 0u);
+  expect_identical(a, b);
+}
+
+TEST(Determinism, TwoRunsGiveTheSameBits) {
+  System a, b;
+  agitated_dense_system(a, 2);
+  agitated_dense_system(b, 2);
+  run(a, 300);
+  run(b, 300);
+  expect_identical(a, b);
+}
+
+namespace {
+
+/// A recipe with 1000 grains running long enough to be interrupted.
+fs::path long_recipe(const std::string& name) {
+  const fs::path d = test::fresh_dir(name);
+  std::string csv = "id,x,y,z,diameter\n";
+  Rng rng(3);
+  int id = 0;
+  for (int a = 0; a < 10; ++a)
+    for (int b = 0; b < 10; ++b)
+      for (int c = 0; c < 10; ++c)
+        csv += std::to_string(id++) + "," + std::to_string(1.0 * a + 0.5 + 0.02 * rng.normal()) + "," +
+               std::to_string(1.0 * b + 0.5 + 0.02 * rng.normal()) + "," +
+               std::to_string(1.0 * c + 0.5 + 0.02 * rng.normal()) + ",1.0\n";
+  test::write_text(d / "grains.csv", csv);
+  test::write_text(d / "recipe.json", R"({
+  "particles": {"file": "grains.csv", "density": 1.0},
+  "cell": {"L": [10, 10, 10], "mass_factor": 0.1},
+  "contact_laws": [{"law": "linear", "K_N": 1000.0, "mu": 0.3}, {"law": "viscous", "zeta": 0.05}],
+  "time_step": {"dt": 1e-3},
+  "output": {"checkpoint_minutes": 0.002},
+  "protocol": [{"protocol": "dynamics", "steps": 6000, "every": 10},
+               {"protocol": "dynamics", "steps": 6000, "every": 10, "control": "pressure", "P": 5.0,
+                "output": "compression.csv"}]
+})");
+  return d;
+}
+
+std::string bin() { return WETDEM_TEST_BINARY; }
+
+/// Starts `wetdem run` in the background; returns its pid.
+pid_t start(const fs::path& d, const std::string& out) {
+  const pid_t pid = fork();
+  if (pid == 0) {
+    unsetenv("WETDEM_MODULE_PATH");
+    const std::string r = (d / "recipe.json").string(), o = (d / out).string();
+    execl(bin().c_str(), bin().c_str(), "run", r.c_str(), "--out", o.c_str(), "-q", (char*)nullptr);
+    _exit(127);
+  }
+  return pid;
+}
+
+int wait_status(pid_t pid) {
+  int st = 0;
+  waitpid(pid, &st, 0);
+  return st;
+}
+
+void interrupted_run_matches(int sig, const std::string& name) {
+  const fs::path d = long_recipe(name);
+  auto ref = test::wetdem_cli("run " + (d / "recipe.json").string() + " --out " + (d / "ref").string() + " -q");
+  ASSERT_EQ(ref.status, 0) << ref.output;
+  // Interrupt once the second stage has written a checkpoint and some rows.
+  const pid_t pid = start(d, "cut");
+  for (int k = 0; k < 4000; ++k) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    if (fs::exists(d / "cut/compression.csv") && fs::file_size(d / "cut/compression.csv") > 20000) break;
+  }
+  kill(pid, sig);
+  const int st = wait_status(pid);
+  if (sig == SIGKILL) ASSERT_TRUE(WIFSIGNALED(st)) << "the run ended before it could be killed";
+  if (sig == SIGTERM) ASSERT_EQ(WEXITSTATUS(st), 3) << "a stop on request exits with status 3";
+  ASSERT_LT(fs::file_size(d / "cut/compression.csv"), fs::file_size(d / "ref/compression.csv"));
+  auto res = test::wetdem_cli("run --resume " + (d / "cut").string() + " -q");
+  ASSERT_EQ(res.status, 0) << res.output;
+  EXPECT_EQ(test::read_text(d / "cut/dynamics.csv"), test::read_text(d / "ref/dynamics.csv"));
+  EXPECT_EQ(test::read_text(d / "cut/compression.csv"), test::read_text(d / "ref/compression.csv"));
+  EXPECT_NE(test::read_text(d / "cut/log.txt").find("resumed from"), std::string::npos);
+}
+
+}  // namespace
+
+TEST(Determinism, KilledRunResumesToTheSameTimeSeries) { interrupted_run_matches(SIGKILL, "resume_kill"); }
+TEST(Determinism, StoppedRunResumesToTheSameTimeSeries) { interrupted_run_matches(SIGTERM, "resume_term"); }
