@@ -2,7 +2,7 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-add_library(wetdem_test_support STATIC support/test_support.cpp support/cli.cpp)
+add_library(wetdem_test_support STATIC support/test_support.cpp support/cli.cpp support/memory_context.cpp)
 target_include_directories(wetdem_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
 target_link_libraries(wetdem_test_support PUBLIC wetdem_io GTest::gtest)
 target_compile_definitions(wetdem_test_support PUBLIC
@@ -13,7 +13,6 @@ target_compile_definitions(wetdem_test_support PUBLIC
 
 # Every tests/test_*.cpp is one test program; tests are discovered per case.
 file(GLOB WETDEM_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
-list(FILTER WETDEM_TEST_SOURCES EXCLUDE REGEX "test_hard_sphere_gas")  # until the preparation lands
 foreach(src ${WETDEM_TEST_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
@@ -23,6 +22,7 @@ foreach(src ${WETDEM_TEST_SOURCES})
   add_dependencies(${name} wetdem ${mods})
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endforeach()
+target_link_libraries(test_hard_sphere_gas PRIVATE wetdem_hard_sphere_gas)
 
 # Broken modules for the loader tests, in their own folder (never on the real search path).
 set(WETDEM_TEST_BAD_MODULE_DIR ${CMAKE_BINARY_DIR}/tests/bad_modules)
@@ -34,3 +34,4 @@ foreach(bad no_entry bad_abi misnamed)
   add_dependencies(test_modules wetdem_law_${bad})
 endforeach()
 target_compile_definitions(test_modules PRIVATE WETDEM_TEST_BAD_MODULE_DIR="${WETDEM_TEST_BAD_MODULE_DIR}")
+target_link_libraries(test_protocols PRIVATE wetdem_protocol_support)

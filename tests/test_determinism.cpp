@@ -26,6 +26,7 @@ void agitated_dense_system(System& s, int threads) {
   test::setup(s, {13, 13, 13}, g, {{"linear", {{"K_N", 2e3}, {"mu", 0.4}}}, {"viscous", {{"zeta", 0.2}}}}, 1.0, 0.2);
   s.max_overlap_fraction = 1.0;
   s.threads = threads;
+  s.sort_interval = 2;  // exercise the spatial renumbering too
   s.dt = 5e-4;
   s.cell.set_isotropic_pressure(1.0);  // the cell moves too
   s.cell.mass = 10.0;

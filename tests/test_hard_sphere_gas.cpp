@@ -120,7 +120,8 @@ TEST_P(NoOverlapMonodisperse, N500) {
   EXPECT_GE(gap, -1e-10);
   EXPECT_GE(gap, 0.0);  // the generator guarantees no overlap at all
   // The diagnostic agrees with an independent all-images brute force.
-  EXPECT_DOUBLE_EQ(gap, brute_force_min_gap(g, r));
+  // two computations of the same gap (FMA contraction may differ in the last bits)
+  EXPECT_NEAR(gap, brute_force_min_gap(g, r), 1e-9 * std::abs(gap) + 1e-15);
 }
 
 INSTANTIATE_TEST_SUITE_P(HardSphereGas, NoOverlapMonodisperse, ::testing::Values(0.05, 0.30, 0.45));
@@ -131,7 +132,8 @@ TEST(HardSphereGas, NoOverlapPolydisperse) {
   expect_valid_configuration(g, r, 0.40);
   const double gap = min_gap_over_radius(g, r);
   EXPECT_GE(gap, 0.0);
-  EXPECT_DOUBLE_EQ(gap, brute_force_min_gap(g, r));
+  // two computations of the same gap (FMA contraction may differ in the last bits)
+  EXPECT_NEAR(gap, brute_force_min_gap(g, r), 1e-9 * std::abs(gap) + 1e-15);
 }
 
 TEST(HardSphereGas, PhysicalUnitsAndDensestAllowedFraction) {

@@ -29,7 +29,7 @@ class Linear final : public ContactLaw {
   unsigned roles() const override { return kRoleNormal | kRoleTangential; }
   unsigned provides() const override { return kQuantityFnElastic | kQuantityKn; }
   std::vector<HistoryColumn> history() const override {
-    return {{"ft_x", "N"}, {"ft_y", "N"}, {"ft_z", "N"}};
+    return {{"ft_x", "N", true}, {"ft_y", "N", true}, {"ft_z", "N", true}};  // force on j: odd
   }
   std::optional<double> scale(std::string_view name) const override {
     if (name == "K_N") return kn_;

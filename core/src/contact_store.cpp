@@ -1,6 +1,8 @@
 // The contact store: sorted pairs, history columns, O(N) merge on rebuild.
 #include "wetdem/contact_store.hpp"
 
+#include <algorithm>
+#include <numeric>
 #include <stdexcept>
 
 namespace wetdem {
@@ -61,6 +63,46 @@ std::size_t ContactStore::merge_from(const std::vector<std::uint32_t>& ni, const
   state.swap(state_new);
   for (auto* v : {&fx, &fy, &fz, &fn, &tix, &tiy, &tiz, &tjx, &tjy, &tjz}) v->assign(n_new, 0.0);
   return carried;
+}
+
+}  // namespace wetdem
+
+namespace wetdem {
+
+void ContactStore::renumber(const std::vector<std::uint32_t>& new_index, const std::vector<bool>& odd) {
+  const std::size_t m = size();
+  for (std::size_t p = 0; p < m; ++p) {
+    std::uint32_t a = new_index[i[p]], b = new_index[j[p]];
+    if (a > b) {
+      std::swap(a, b);
+      shx[p] = static_cast<std::int8_t>(-shx[p]);
+      shy[p] = static_cast<std::int8_t>(-shy[p]);
+      shz[p] = static_cast<std::int8_t>(-shz[p]);
+      for (std::size_t c = 0; c < history.size(); ++c)
+        if (odd[c]) history[c][p] = -history[c][p];
+      // per-pair results are recomputed by the next force evaluation
+    }
+    i[p] = a;
+    j[p] = b;
+  }
+  std::vector<std::uint32_t> order(m);
+  std::iota(order.begin(), order.end(), 0u);
+  std::sort(order.begin(), order.end(), [&](std::uint32_t u, std::uint32_t v) {
+    return i[u] != i[v] ? i[u] < i[v] : j[u] < j[v];
+  });
+  auto apply = [&](auto& v) {
+    auto tmp = v;
+    for (std::size_t p = 0; p < m; ++p) tmp[p] = v[order[p]];
+    v.swap(tmp);
+  };
+  apply(i);
+  apply(j);
+  apply(shx);
+  apply(shy);
+  apply(shz);
+  apply(state);
+  for (auto& h : history) apply(h);
+  for (auto* v : {&fx, &fy, &fz, &fn, &tix, &tiy, &tiz, &tjx, &tjy, &tjz}) apply(*v);
 }
 
 }  // namespace wetdem

@@ -35,6 +35,18 @@ std::size_t Particles::add(std::int64_t gid, double r, double density, double x,
   return k;
 }
 
+void Particles::permute(const std::vector<std::uint32_t>& order) {
+  std::vector<double> tmp(order.size());
+  for (auto* v : {&sx, &sy, &sz, &vx, &vy, &vz, &wx, &wy, &wz, &fx, &fy, &fz, &tx, &ty, &tz, &radius, &mass,
+                  &inertia, &inv_mass, &inv_inertia}) {
+    for (std::size_t k = 0; k < order.size(); ++k) tmp[k] = (*v)[order[k]];
+    v->swap(tmp);
+  }
+  std::vector<std::int64_t> ids(order.size());
+  for (std::size_t k = 0; k < order.size(); ++k) ids[k] = id[order[k]];
+  id.swap(ids);
+}
+
 void Particles::zero_forces() {
   for (auto* v : {&fx, &fy, &fz, &tx, &ty, &tz}) std::fill(v->begin(), v->end(), 0.0);
 }

@@ -77,6 +77,7 @@ void System::set_laws(std::vector<LawSlot> laws) {
   check_composition(laws);
   contacts = ContactStore{};
   law_hist_.clear();
+  column_odd_.clear();
   std::vector<std::string> seen;
   for (auto& s : laws) {
     std::string prefix = s.name;
@@ -84,7 +85,10 @@ void System::set_laws(std::vector<LawSlot> laws) {
     while (std::find(seen.begin(), seen.end(), prefix) != seen.end()) prefix = s.name + "@" + std::to_string(++dup);
     seen.push_back(prefix);
     s.columns.clear();
-    for (const auto& col : s.law->history()) s.columns.push_back(contacts.add_column(prefix + "." + col.name));
+    for (const auto& col : s.law->history()) {
+      s.columns.push_back(contacts.add_column(prefix + "." + col.name));
+      column_odd_.push_back(col.odd);
+    }
   }
   laws_ = std::move(laws);
   neighbours.range = interaction_range();
@@ -102,10 +106,10 @@ void System::set_skin(double skin) {
   neighbours.valid = false;
 }
 
-void System::evaluate_chunk(std::size_t chunk, Scratch& s) {
+void System::evaluate_chunk(std::size_t chunk, Scratch& s, bool scatter) {
   const std::size_t p0 = chunk * kChunk;
   const std::size_t p1 = std::min(p0 + kChunk, contacts.size());
-  const Particles& P = particles;
+  Particles& P = particles;
   ContactStore& C = contacts;
   const double L0 = cell.L[0], L1 = cell.L[1], L2 = cell.L[2];
   const double e0 = cell.rate(0), e1 = cell.rate(1), e2 = cell.rate(2);
@@ -206,6 +210,21 @@ void System::evaluate_chunk(std::size_t chunk, Scratch& s) {
     C.tjx[p] = -s.lj[k] * cx - s.mx[k];
     C.tjy[p] = -s.lj[k] * cy - s.my[k];
     C.tjz[p] = -s.lj[k] * cz - s.mz[k];
+    if (scatter) {  // serial: straight into the grains, in pair order (see reduce_forces)
+      const std::uint32_t a = s.i[k], b = s.j[k];
+      P.fx[a] -= Fx;
+      P.fy[a] -= Fy;
+      P.fz[a] -= Fz;
+      P.fx[b] += Fx;
+      P.fy[b] += Fy;
+      P.fz[b] += Fz;
+      P.tx[a] += C.tix[p];
+      P.ty[a] += C.tiy[p];
+      P.tz[a] += C.tiz[p];
+      P.tx[b] += C.tjx[p];
+      P.ty[b] += C.tjy[p];
+      P.tz[b] += C.tjz[p];
+    }
     const std::uint8_t f = s.flags[k];
     C.state[p] = f;
     const double r = s.r[k];
@@ -241,29 +260,11 @@ void System::reduce_forces() {
   Particles& P = particles;
   const ContactStore& C = contacts;
   const std::size_t m = C.size();
-  if (threads <= 1) {
-    // Serial scatter in pair order.  For grain g this adds, in increasing pair
-    // index, first the pairs where g is j, then those where g is i — the same
-    // sequence the parallel gather below uses, hence the same bits.
-    P.zero_forces();
-    for (std::size_t p = 0; p < m; ++p) {
-      if (!(C.state[p] & kInRange)) continue;
-      const std::uint32_t a = C.i[p], b = C.j[p];
-      P.fx[a] -= C.fx[p];
-      P.fy[a] -= C.fy[p];
-      P.fz[a] -= C.fz[p];
-      P.fx[b] += C.fx[p];
-      P.fy[b] += C.fy[p];
-      P.fz[b] += C.fz[p];
-      P.tx[a] += C.tix[p];
-      P.ty[a] += C.tiy[p];
-      P.tz[a] += C.tiz[p];
-      P.tx[b] += C.tjx[p];
-      P.ty[b] += C.tjy[p];
-      P.tz[b] += C.tjz[p];
-    }
-    return;
-  }
+  // Parallel gather.  For grain g this adds, in increasing pair index, first
+  // the pairs where g is j, then those where g is i: the sequence in which the
+  // serial scatter of evaluate_chunk adds them (pairs sorted by (i, j), so
+  // every pair (i, g) comes before every pair (g, j)) — hence the same bits
+  // for any number of threads.
   const long n = static_cast<long>(P.size());
 #pragma omp parallel for schedule(static) num_threads(threads)
   for (long g = 0; g < n; ++g) {
@@ -294,6 +295,35 @@ void System::reduce_forces() {
     P.ty[g] = ty;
     P.tz[g] = tz;
   }
+}
+
+void System::spatial_sort() {
+  Particles& P = particles;
+  const std::size_t n = P.size();
+  if (n < 2) return;
+  double rmax = 0.0;
+  for (double r : P.radius) rmax = std::max(rmax, r);
+  const double rc = 2.0 * rmax + neighbours.range + neighbours.skin;
+  int nb[3];
+  for (int a = 0; a < 3; ++a) nb[a] = std::max(1, static_cast<int>(std::floor(cell.L[a] / rc)));
+  auto bin = [&](double s, int a) {
+    const double w = s - std::floor(s);
+    return std::min(nb[a] - 1, std::max(0, static_cast<int>(w * nb[a])));
+  };
+  const std::size_t nbins = std::size_t(nb[0]) * nb[1] * nb[2];
+  std::vector<std::uint32_t> key(n), start(nbins + 1, 0), order(n), new_index(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    key[k] = static_cast<std::uint32_t>((std::size_t(bin(P.sx[k], 0)) * nb[1] + bin(P.sy[k], 1)) * nb[2] +
+                                        bin(P.sz[k], 2));
+    ++start[key[k] + 1];
+  }
+  for (std::size_t b = 0; b < nbins; ++b) start[b + 1] += start[b];
+  for (std::size_t k = 0; k < n; ++k) order[start[key[k]]++] = static_cast<std::uint32_t>(k);  // stable
+  for (std::size_t k = 0; k < n; ++k) new_index[order[k]] = static_cast<std::uint32_t>(k);
+  P.permute(order);
+  contacts.renumber(new_index, column_odd_);
+  neighbours.valid = false;
+  last_sort = neighbours.rebuilds();
 }
 
 void System::update_time_step() {
@@ -333,6 +363,7 @@ void System::rebuild_pair_indices() {
 
 void System::compute_forces() {
   if (neighbours.needs_rebuild(particles, cell)) {
+    if (sort_interval > 0 && neighbours.rebuilds() - last_sort >= sort_interval) spatial_sort();
     neighbours.range = interaction_range();
     neighbours.rebuild(particles, cell, contacts);
     rebuild_pair_indices();
@@ -353,7 +384,8 @@ void System::compute_forces() {
   while (scratch_.size() < static_cast<std::size_t>(nt)) scratch_.push_back(std::make_unique<Scratch>());
 
   if (nt == 1) {
-    for (std::size_t c = 0; c < nchunks; ++c) evaluate_chunk(c, *scratch_[0]);
+    particles.zero_forces();
+    for (std::size_t c = 0; c < nchunks; ++c) evaluate_chunk(c, *scratch_[0], true);
   } else {
 #pragma omp parallel for schedule(static) num_threads(nt)
     for (long c = 0; c < static_cast<long>(nchunks); ++c) {
@@ -362,10 +394,10 @@ void System::compute_forces() {
 #else
       Scratch& s = *scratch_[0];
 #endif
-      evaluate_chunk(static_cast<std::size_t>(c), s);
+      evaluate_chunk(static_cast<std::size_t>(c), s, false);
     }
+    reduce_forces();
   }
-  reduce_forces();
 
   // Chunk results, combined in chunk order.
   virial_ = Sym3{};

@@ -111,6 +111,7 @@ void build_system(const Recipe& r, System& s, int threads) {
   s.time_step = r.time_step;
   s.dt = r.time_step.dt > 0 ? r.time_step.dt : r.time_step.dt_max;
   s.max_overlap_fraction = r.max_overlap;
+  s.sort_interval = r.sort_interval;
   s.threads = threads;
   s.forces_valid = false;
 }
@@ -128,7 +129,10 @@ Scales make_scales(const Recipe& r, const System& s) {
       if (auto v = l->scale(name)) return *v;
     return double(NAN);
   };
-  sc.F0 = std::isnan(r.scale_F0) ? from_laws("F0") : r.scale_F0;
+  // F0 = π a γ cosθ (MODEL.md §1) from the capillary law's surface tension,
+  // unless the recipe gives /scales/F0.
+  const double gc = from_laws("gamma_cos_theta");
+  sc.F0 = !std::isnan(r.scale_F0) ? r.scale_F0 : std::isfinite(gc) ? M_PI * sc.a * gc : from_laws("F0");
   sc.D_r = from_laws("D_r");
   sc.E = from_laws("E");
   sc.nu = from_laws("nu");

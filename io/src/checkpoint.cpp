@@ -115,6 +115,7 @@ void save_system(CheckpointWriter& w, const System& s) {
   w.put("neighbours/ref_sz", nl.ref_sz);
   const InteractionCounts& n = s.counts();
   json sys = {{"step", s.step},
+              {"last_sort", s.last_sort},
               {"forces_valid", s.forces_valid},
               {"neighbours", {{"rebuilds", nl.rebuilds_}, {"valid", nl.valid}}},
               {"counts", {n.touching, n.distant, n.sliding, n.in_range}}};
@@ -179,6 +180,7 @@ void load_system(const CheckpointReader& r, System& s) {
   nl.skin = values[6];
   nl.range = values[7];
   s.step = sys.at("step").get<long>();
+  s.last_sort = sys.at("last_sort").get<long>();
   nl.rebuilds_ = sys.at("neighbours").at("rebuilds").get<long>();
   nl.valid = sys.at("neighbours").at("valid").get<bool>();
   InteractionCounts n;

@@ -233,6 +233,7 @@ Recipe parse_recipe(json j, const fs::path& base_dir, const std::vector<std::str
   {  // neighbour search and limits
     Section n(top.object("neighbour"), "/neighbour");
     r.skin_over_a = n.real("skin_over_a", 0.2, 0.0, 10.0, "1", true);
+    r.sort_interval = static_cast<int>(n.integer("sort_interval", 20, 0, 1000000));
     n.done();
     Section l(top.object("limits"), "/limits");
     r.max_overlap = l.real("max_overlap", 0.25, 0.0, 1.0, "1", true);

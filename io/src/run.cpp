@@ -11,6 +11,7 @@
 
 #include "wetdem/io/checkpoint.hpp"
 #include "wetdem/io/files.hpp"
+#include "wetdem/io/plot.hpp"
 #include "wetdem/io/snapshot.hpp"
 #include "wetdem/random.hpp"
 #include "wetdem/version.hpp"
@@ -302,6 +303,15 @@ int Run::execute() {
     return 3;
   }
   write_checkpoint();
+  if (recipe_.output.plots)
+    for (const auto& [name, t] : tables_) {
+      if (name.rfind("curve", 0) != 0) continue;
+      std::string why;
+      if (plot_compression_curves(t->path(), dir_, &why))
+        log("plots: e_vs_logPstar.png, z_vs_logPstar.png from " + name);
+      else
+        log("plots not drawn (" + why + ")");
+    }
   log("finished: " + std::to_string(system_.step) + " steps, t = " + fmt(system_.time) + " s");
   return 0;
 }

@@ -47,6 +47,7 @@ void setup(System& s, const std::array<double, 3>& L, const std::vector<Grain>& 
   for (const auto& [name, params] : laws) slots.push_back({name, make_law(name, params), {}});
   s.set_laws(std::move(slots));
   s.set_skin(skin);
+  s.sort_interval = 0;  // grain indices stay put in small tests (tests that want sorting set it)
   s.forces_valid = false;
   s.step = 0;
   s.time = 0.0;

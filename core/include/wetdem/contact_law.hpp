@@ -48,6 +48,11 @@ enum LawQuantity : unsigned {
 struct HistoryColumn {
   std::string name;  ///< e.g. "ft_x"; stored as "<law>.<name>"
   std::string unit;  ///< e.g. "N"
+  /// True when the value changes sign if the roles of i and j are exchanged
+  /// (e.g. a force on j, a moment on i, a component along n); false for
+  /// symmetric values (a stiffness, a flag).  The kernel renumbers grains for
+  /// cache locality and then exchanges i and j of some pairs.
+  bool odd = false;
 };
 
 class ContactLaw {

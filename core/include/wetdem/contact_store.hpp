@@ -34,6 +34,12 @@ class ContactStore {
                          const std::vector<std::int8_t>& nsx, const std::vector<std::int8_t>& nsy,
                          const std::vector<std::int8_t>& nsz);
 
+  /// Follows a renumbering of the grains (new index of old grain g is
+  /// new_index[g]): pairs are renamed, put back in (i < j) order — exchanging
+  /// i and j negates the image shift and the history columns flagged in `odd`
+  /// — and sorted again by (i, j).
+  void renumber(const std::vector<std::uint32_t>& new_index, const std::vector<bool>& odd);
+
   /// Removes all pairs (columns stay declared).
   void clear();
   /// Resizes every per-pair column to n (used by checkpoint loading).

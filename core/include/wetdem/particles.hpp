@@ -21,6 +21,8 @@ class Particles {
   std::size_t add(std::int64_t id, double radius, double density, double sx, double sy, double sz);
   void resize(std::size_t n);  ///< resizes every column (new grains are zero)
   void zero_forces();
+  /// Renumbers the grains: new grain k is old grain order[k].
+  void permute(const std::vector<std::uint32_t>& order);
 
   /// Mass and moment of inertia of a solid sphere (MODEL.md §1: m a²/10 = 2/5 m R²).
   static double sphere_mass(double radius, double density);

@@ -89,6 +89,12 @@ class System {
   double max_overlap_fraction = 0.25;
   /// Number of threads for the force loop (1 = serial).
   int threads = 1;
+  /// Grains are renumbered in spatial (cell-list) order every this many
+  /// neighbour rebuilds, for cache locality (0 = never).  Stable ids are kept
+  /// in Particles::id; indices are not stable across steps.
+  int sort_interval = 20;
+  /// Rebuild count at the last spatial sort (checkpointed).
+  long last_sort = -1000000;
 
   /// Sets the composition (laws in recipe order).  Checks it (exclusive roles,
   /// needs before provides) and declares the history columns; throws
@@ -144,11 +150,13 @@ class System {
 
  private:
   struct Scratch;
-  void evaluate_chunk(std::size_t chunk, Scratch& s);
+  void evaluate_chunk(std::size_t chunk, Scratch& s, bool scatter);
   void reduce_forces();
+  void spatial_sort();
 
   std::vector<LawSlot> laws_;
   std::vector<std::vector<double*>> law_hist_;  // per law: pointers to its history columns
+  std::vector<bool> column_odd_;                // per store column: odd under i <-> j
   std::vector<std::unique_ptr<Scratch>> scratch_;
   std::vector<Sym3> chunk_virial_;
   std::vector<double> chunk_kmax_;

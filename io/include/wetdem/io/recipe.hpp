@@ -76,6 +76,7 @@ struct Recipe {
 
   TimeStepPolicy time_step;
   double skin_over_a = 0.2;      ///< neighbour skin in units of the reference diameter
+  int sort_interval = 20;        ///< neighbour rebuilds between spatial renumberings (0 = never)
   double max_overlap = 0.25;     ///< blow-up threshold (fraction of the smaller radius)
   double scale_a = NAN;          ///< /scales/a (m), NaN = mean diameter
   double scale_F0 = NAN;         ///< /scales/F0 (N), NaN = from the capillary law

@@ -1,0 +1,80 @@
+// `capillary_maugis` — capillary bridges in the pendular state, Maugis force
+// with hysteresis (MODEL.md §3, paper eq. 2):
+//   * a meniscus of volume V_m forms only when the grains touch (h >= 0);
+//   * it persists while the gap D = −h stays below D_r = V_m^(1/3) and breaks
+//     when D reaches D_r; the pair is then cohesionless until it touches again;
+//   * force (attractive, added to fn as a negative normal force):
+//       F_cap = −F0                                    D <= 0
+//       F_cap = −F0 [1 − 1/sqrt(1 + 4 V_m/(π a D²))]    0 < D < D_r
+//     with F0 = π a γ cosθ and a = 4 R* (a = diameter for equal spheres).
+// History: one column `bridge` (1 = meniscus present, 0 = none).  It is
+// carried across neighbour rebuilds by the store; a pair leaving the reach
+// R_i + R_j + D_r is zeroed by the kernel, which is the rupture itself.
+// A bridged pair that does not touch (h <= 0) is flagged kDistant (zd).
+// Roles: cohesion.  range() = D_r, so the neighbour search covers menisci.
+// Scales: the law does not know the reference diameter, so it reports
+// "F0_per_diameter" = π γ cosθ (N/m), "gamma_cos_theta" = γ cosθ (N/m),
+// "D_r" = V_m^(1/3) (m) and "V_m" (m³); the run forms F0 = π a γ cosθ.
+#include <cmath>
+
+#include "wetdem/contact_law.hpp"
+#include "wetdem/laws/maugis_bridge.hpp"
+#include "wetdem/module.hpp"
+
+namespace {
+
+using namespace wetdem;
+
+const ParamSpec kParams[] = {
+    real_param("V_m", "m^3", NAN, 0.0, kUnbounded, "meniscus volume (reference case: 1e-3 a^3)", true),
+    real_param("gamma", "N/m", 0.0727, 0.0, kUnbounded, "surface tension of the liquid (water at 20 C: 0.0727)", true),
+    real_param("theta", "rad", 0.0, 0.0, M_PI / 2, "wetting angle (0: perfectly wetting)"),
+};
+
+class CapillaryMaugis final : public ContactLaw {
+ public:
+  explicit CapillaryMaugis(const ParamValues& p)
+      : V_m_(p.real("V_m")), gcos_(p.real("gamma") * std::cos(p.real("theta"))), D_r_(std::cbrt(V_m_)) {}
+
+  unsigned roles() const override { return kRoleCohesion; }
+  double range() const override { return D_r_; }
+  std::vector<HistoryColumn> history() const override { return {{"bridge", "1", false}}; }  // symmetric
+  std::optional<double> scale(std::string_view name) const override {
+    if (name == "F0_per_diameter") return M_PI * gcos_;
+    if (name == "gamma_cos_theta") return gcos_;
+    if (name == "D_r") return D_r_;
+    if (name == "V_m") return V_m_;
+    return std::nullopt;
+  }
+
+  void compute(const ContactBatch& b) const override {
+    double* bridge = b.hist[0];
+    for (std::size_t k = 0; k < b.n; ++k) {
+      const std::uint32_t p = b.pair[k];
+      const double h = b.h[k];
+      if (h >= 0.0) {
+        bridge[p] = 1.0;  // touching: a meniscus forms (or is kept)
+      } else if (bridge[p] == 0.0) {
+        continue;  // apart and never touched since the last rupture: no meniscus
+      } else if (-h >= D_r_) {
+        bridge[p] = 0.0;  // rupture
+        continue;
+      }
+      const double a = 4.0 * b.Rstar[k];
+      const double F0 = M_PI * a * gcos_;
+      const double c = 4.0 * V_m_ / (M_PI * a);
+      b.fn[k] -= laws::maugis_attraction(F0, c, -h);
+      if (!(h > 0.0)) b.flags[k] |= kDistant;
+    }
+  }
+
+ private:
+  double V_m_, gcos_, D_r_;
+};
+
+}  // namespace
+
+WETDEM_CONTACT_LAW(
+    "capillary_maugis", "1.0",
+    "capillary bridge (Maugis), formed at contact, broken at D_r = V_m^(1/3); F0 = pi a gamma cos(theta)", kParams,
+    CapillaryMaugis)

@@ -1,0 +1,52 @@
+// `hertz` — Hertz elastic normal force (MODEL.md §3, paper eq. 1):
+//   F_N^E = (4/3) E* sqrt(R*) h^(3/2),   E* = E / (2 (1 − ν²))     (h > 0)
+//   K_N   = dF_N^E/dh = 2 E* sqrt(R* h)
+// For equal spheres of diameter a (R* = a/4) this is E/(3(1 − ν²)) sqrt(a) h^(3/2).
+// Roles: normal.  Writes fn_elastic and kn (read by mindlin, viscous,
+// rolling_pivoting) and adds F_N^E to fn.  No history.
+#include <cmath>
+
+#include "wetdem/contact_law.hpp"
+#include "wetdem/laws/hertz_force.hpp"
+#include "wetdem/module.hpp"
+
+namespace {
+
+using namespace wetdem;
+
+const ParamSpec kParams[] = {
+    real_param("E", "Pa", 7.0e10, 0.0, kUnbounded, "Young's modulus of the grains (glass: 70 GPa)", true),
+    real_param("nu", "1", 0.3, -1.0, 0.5, "Poisson's ratio of the grains", true),
+};
+
+class Hertz final : public ContactLaw {
+ public:
+  explicit Hertz(const ParamValues& p) : E_(p.real("E")), nu_(p.real("nu")), estar_(laws::hertz_estar(E_, nu_)) {}
+
+  unsigned roles() const override { return kRoleNormal; }
+  unsigned provides() const override { return kQuantityFnElastic | kQuantityKn; }
+  std::optional<double> scale(std::string_view name) const override {
+    if (name == "E") return E_;
+    if (name == "nu") return nu_;
+    return std::nullopt;
+  }
+
+  void compute(const ContactBatch& b) const override {
+    for (std::size_t k = 0; k < b.n; ++k) {
+      const double h = b.h[k];
+      if (!(h > 0.0)) continue;  // open: the kernel has zeroed fn_elastic and kn
+      const laws::HertzForce f = laws::hertz_force(estar_, b.Rstar[k], h);
+      b.fn_elastic[k] = f.fn;
+      b.kn[k] = f.kn;
+      b.fn[k] += f.fn;
+    }
+  }
+
+ private:
+  double E_, nu_, estar_;
+};
+
+}  // namespace
+
+WETDEM_CONTACT_LAW("hertz", "1.0", "Hertz normal elasticity F = (4/3) E* sqrt(R*) h^1.5, E* = E/(2(1-nu^2))", kParams,
+                   Hertz)

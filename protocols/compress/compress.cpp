@@ -1,0 +1,217 @@
+// `compress` — MODEL.md §6, paper sec. 3.2: stepwise stress-controlled
+// compression and decompression.  P* is multiplied by `factor` (10^(1/4)) per
+// level from P_star_min to P_star_max (29 levels for 1e-3 … 1e4), then divided
+// back down to P_star_min (28 levels); at each level the run waits for the
+// four equilibrium conditions of §5, all at once, and writes one row of
+// DIR/curve.csv and the state files.  A level that does not reach equilibrium
+// within `level_max_steps` stops the run with an error and writes no row.
+//
+// Stress paths (the loaded axis is `axis`, P = P* F0 / a²):
+//   isotropic   Σ_1 = Σ_2 = Σ_3 = P                      (the paper)
+//   oedometric  Σ_axis = P, the other two edges fixed
+//   triaxial    Σ_axis = P, the other two at lateral_P_star · F0/a²
+//
+// curve.csv columns: branch,level,P_star,P,e,phi,z,zc,zd,rattlers,kappa,
+//   steps,time,wall_s,sigma_xx,sigma_yy,sigma_zz,L1,L2,L3,dt
+// (e = 1/Φ − 1; z = zc + zd interactions per grain; rattlers = fraction of
+// grains without any contact or meniscus; steps and wall_s spent on the level;
+// time = simulated time since the start of the stage).
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+
+#include "support/equilibrium.hpp"
+#include "support/support.hpp"
+#include "wetdem/module.hpp"
+
+namespace {
+
+using namespace wetdem;
+using namespace wetdem::protocols;
+
+const ParamSpec kParams[] = {
+    real_param("P_star_min", "1", 1e-3, 0.0, kUnbounded, "first (and last) reduced pressure P* = a^2 P / F0", true),
+    real_param("P_star_max", "1", 1e4, 0.0, kUnbounded, "largest reduced pressure", true),
+    real_param("factor", "1", 1.7782794100389228, 1.0, kUnbounded, "P* multiplier between levels (10^(1/4))", true),
+    bool_param("unload", true, "decompress back to P_star_min after the loading branch"),
+    choice_param("path", "isotropic|oedometric|triaxial", "stress path (see the module's documentation)"),
+    int_param("axis", 3, 1, 3, "loaded axis for oedometric and triaxial paths"),
+    real_param("lateral_P_star", "1", 1.0, 0.0, kUnbounded, "lateral reduced stress on the triaxial path"),
+    int_param("check_every", 100, 1, 1e9, "steps between equilibrium checks"),
+    int_param("level_max_steps", 50000000, 1, 1e15, "step budget of one level; exceeded = the run stops with an error"),
+    WETDEM_EQUILIBRIUM_PARAMS,
+    bool_param("state_files", true, "write a state file (VTK/OVITO) at every equilibrated level"),
+    text_param("output", "curve.csv", "table of the equilibrated levels"),
+};
+
+class Compress final : public Protocol {
+ public:
+  explicit Compress(const ParamValues& p)
+      : pmin_(p.real("P_star_min")),
+        pmax_(p.real("P_star_max")),
+        factor_(p.real("factor")),
+        unload_(p.flag("unload")),
+        path_(p.text("path")),
+        axis_(static_cast<int>(p.integer("axis")) - 1),
+        lateral_(p.real("lateral_P_star")),
+        check_every_(p.integer("check_every")),
+        max_steps_(p.integer("level_max_steps")),
+        tol_(EquilibriumTolerances::from(p)),
+        state_files_(p.flag("state_files")),
+        output_(p.text("output")) {
+    if (pmax_ < pmin_) throw ParamError("P_star_max", "must be >= P_star_min");
+    n_load_ = 1 + static_cast<int>(std::floor(std::log(pmax_ / pmin_) / std::log(factor_) + 1e-9));
+  }
+
+  void run(RunContext& ctx) override {
+    System& s = ctx.system();
+    const Scales& sc = ctx.scales();
+    if (!std::isfinite(sc.F0) || !(sc.F0 > 0))
+      throw SimulationError("compress: P* = a^2 P / F0 needs F0: add a capillary law or set /scales/F0");
+    if (!started_) {
+      stage_start_time_ = s.time;
+      started_ = true;
+    }
+    TableOutput& t = ctx.table(output_, {"branch", "level", "P_star", "P", "e", "phi", "z", "zc", "zd", "rattlers",
+                                         "kappa", "steps", "time", "wall_s", "sigma_xx", "sigma_yy", "sigma_zz", "L1",
+                                         "L2", "L3", "dt"});
+    const int total = n_load_ + (unload_ ? n_load_ - 1 : 0);
+    while (done_ < total) {
+      const bool loading = done_ < n_load_;
+      const int k = loading ? done_ : 2 * n_load_ - 2 - done_;  // index on the P* ladder
+      const double Pstar = pmin_ * std::pow(factor_, k);
+      const double P = sc.P_from_star(Pstar);
+      if (!level_started_) {
+        impose(s, sc, P);
+        level_start_step_ = s.step;
+        level_wall_ = 0.0;
+        level_started_ = true;
+      } else {
+        impose(s, sc, P);  // resumed mid-level: the same targets
+      }
+      if (!s.forces_valid) s.compute_forces();
+      Pace pace;
+      const double wall0 = level_wall_;
+      const long first = s.step;
+      for (;;) {
+        if ((s.step - level_start_step_) % check_every_ == 0) {
+          const EquilibriumResiduals r = residuals(s, sc);
+          if (r.met(tol_)) break;
+          level_wall_ = wall0 + pace.seconds();
+          const double rate = (s.step - first) / std::max(pace.seconds(), 1e-9);
+          ctx.progress(progress_line(loading, k, Pstar, r, rate, s.step - level_start_step_, total));
+          if (s.step - level_start_step_ >= max_steps_) {
+            throw SimulationError("compress: the level P* = " + num(Pstar) + " (" + (loading ? "load" : "unload") +
+                                  ") did not reach equilibrium within level_max_steps = " + num(max_steps_) +
+                                  " steps; residuals " + r.text(tol_) +
+                                  ". Nothing was written for this level. Raise level_max_steps, or check the time "
+                                  "step, the damping and the cell controller (/cell).");
+          }
+          ctx.checkpoint_point(false);
+        }
+        advance(ctx);
+      }
+      level_wall_ = wall0 + pace.seconds();
+      write_row(t, s, sc, loading, k, Pstar, P);
+      steps_total_ += s.step - level_start_step_;
+      if (state_files_) {
+        char stem[64];
+        std::snprintf(stem, sizeof stem, "%s_%02d_Pstar_%.4g", loading ? "load" : "unload", done_, Pstar);
+        ctx.write_state(stem, double(done_));
+      }
+      ++done_;
+      level_started_ = false;
+      ctx.checkpoint_point(true);
+    }
+    ctx.log("compress: " + num(total) + " levels equilibrated, " + num(steps_total_) + " steps");
+  }
+
+  nlohmann::json save_state() const override {
+    return {{"started", started_},         {"done", done_},
+            {"level_started", level_started_}, {"level_start_step", level_start_step_},
+            {"level_wall", num(level_wall_)},  {"stage_start_time", num(stage_start_time_)},
+            {"steps_total", steps_total_}};
+  }
+  void load_state(const nlohmann::json& j) override {
+    if (!j.contains("started")) return;
+    started_ = j["started"].get<bool>();
+    done_ = j["done"].get<int>();
+    level_started_ = j["level_started"].get<bool>();
+    level_start_step_ = j["level_start_step"].get<long>();
+    level_wall_ = std::stod(j["level_wall"].get<std::string>());
+    stage_start_time_ = std::stod(j["stage_start_time"].get<std::string>());
+    steps_total_ = j["steps_total"].get<long>();
+  }
+
+ private:
+  void impose(System& s, const Scales& sc, double P) const {
+    Cell& c = s.cell;
+    for (int a = 0; a < 3; ++a) {
+      if (path_ == "isotropic" || a == axis_) {
+        c.control[a] = AxisControl::Stress;
+        c.target_stress[a] = P;
+      } else if (path_ == "oedometric") {
+        c.control[a] = AxisControl::StrainRate;
+        c.strain_rate[a] = 0.0;
+        c.Ldot[a] = 0.0;
+      } else {  // triaxial
+        c.control[a] = AxisControl::Stress;
+        c.target_stress[a] = sc.P_from_star(lateral_);
+      }
+    }
+  }
+
+  std::string progress_line(bool loading, int k, double Pstar, const EquilibriumResiduals& r, double rate,
+                            long level_steps, int total) const {
+    // ETA: the mean steps per level so far (at least this level's) for the levels left.
+    const double mean = done_ > 0 ? double(steps_total_ + level_steps) / (done_ + 1) : double(level_steps);
+    const double left_steps = std::max(0.0, mean * (total - done_) - level_steps);
+    char buf[320];
+    std::snprintf(buf, sizeof buf, "compress %s %d/%d P*=%.4g | %s | %.0f steps/s | level %ld steps | ETA %s",
+                  loading ? "load" : "unload", done_ + 1, total, Pstar, r.text(tol_).c_str(), rate, level_steps,
+                  Pace::duration(left_steps / std::max(rate, 1e-9)).c_str());
+    (void)k;
+    return buf;
+  }
+
+  void write_row(TableOutput& t, const System& s, const Scales& sc, bool loading, int k, double Pstar,
+                 double P) const {
+    const double N = static_cast<double>(s.particles.size());
+    const auto& c = s.counts();
+    const double phi = s.solid_fraction();
+    const std::vector<int> z = s.coordination();
+    std::size_t rattlers = 0;
+    for (int q : z) rattlers += q == 0;
+    const Sym3 sig = s.stress();
+    t.write_row({loading ? "load" : "unload", num(k), num(Pstar), num(P), num(1.0 / phi - 1.0), num(phi),
+                 num(2.0 * (c.touching + c.distant) / N), num(2.0 * c.touching / N), num(2.0 * c.distant / N),
+                 num(rattlers / N), num(sc.kappa(P)), num(s.step - level_start_step_), num(s.time - stage_start_time_),
+                 num(level_wall_), num(sig[0]), num(sig[1]), num(sig[2]), num(s.cell.L[0]), num(s.cell.L[1]),
+                 num(s.cell.L[2]), num(s.dt)});
+  }
+
+  double pmin_, pmax_, factor_;
+  bool unload_;
+  std::string path_;
+  int axis_;
+  double lateral_;
+  long long check_every_, max_steps_;
+  EquilibriumTolerances tol_;
+  bool state_files_;
+  std::string output_;
+  int n_load_ = 0;
+  // progress (checkpointed)
+  bool started_ = false;
+  int done_ = 0;  // levels equilibrated
+  bool level_started_ = false;
+  long level_start_step_ = 0;
+  double level_wall_ = 0.0;
+  double stage_start_time_ = 0.0;
+  long steps_total_ = 0;
+};
+
+}  // namespace
+
+WETDEM_PROTOCOL("compress", "1.0",
+                "stepwise stress-controlled compression/decompression, equilibrium at every level (paper 3.2)",
+                kParams, Compress)

@@ -1,0 +1,24 @@
+#!/usr/bin/env bash
+# Installs what wetdem needs to build, test and plot, from Debian 12 packages.
+# Used by the README's commands and by .ci/run.  Needs root (or sudo).
+set -euo pipefail
+packages=(
+  build-essential cmake git pkg-config
+  libeigen3-dev libboost-program-options-dev nlohmann-json3-dev
+  libgtest-dev libbenchmark-dev libomp-dev
+  gnuplot-nox   # PNG plots of the compression curves
+)
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "setup: all packages present"
+  exit 0
+fi
+SUDO=""
+[ "$(id -u)" -eq 0 ] || SUDO=sudo
+echo "setup: installing ${missing[*]}"
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -qq
+$SUDO apt-get install -y -qq "${missing[@]}"

@@ -1,0 +1,41 @@
+#include "memory_context.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include "test_support.hpp"
+#include "wetdem/io/json_check.hpp"
+
+namespace wetdem::test {
+
+std::vector<double> MemoryTable::column(const std::string& name) const {
+  std::vector<double> out;
+  for (const auto& t : text_column(name)) out.push_back(std::stod(t));
+  return out;
+}
+
+std::vector<std::string> MemoryTable::text_column(const std::string& name) const {
+  std::size_t c = 0;
+  while (c < header.size() && header[c] != name) ++c;
+  if (c == header.size()) throw std::runtime_error("no column " + name);
+  std::vector<std::string> out;
+  for (const auto& r : rows) out.push_back(r.at(c));
+  return out;
+}
+
+MemoryContext::MemoryContext(System& s, Scales scales, std::uint64_t seed)
+    : s_(s), vv_(make_verlet()), scales_(scales), seed_(seed) {}
+
+TableOutput& MemoryContext::table(const std::string& name, const std::vector<std::string>& header) {
+  auto [it, fresh] = tables.try_emplace(name);
+  if (fresh) it->second.header = header;
+  return it->second;
+}
+
+std::unique_ptr<Protocol> make_protocol(const std::string& name, const nlohmann::json& params) {
+  const ModuleInfo& info = loader().find(ModuleKind::Protocol, name);
+  nlohmann::json j = params.is_null() ? nlohmann::json::object() : params;
+  const ParamValues v = io::check_params(j, "/protocol/0", info.descriptor->params, info.descriptor->n_params, {});
+  return std::unique_ptr<Protocol>(info.descriptor->create_protocol(v));
+}
+
+}  // namespace wetdem::test

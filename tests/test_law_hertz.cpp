@@ -1,0 +1,136 @@
+// `hertz` through the real kernel: force–deflection against eq. 1, tangent
+// stiffness, elastic collision time and restitution for equal and unequal
+// grains (velocity Verlet, two bodies).
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "test_law_helpers.hpp"
+
+namespace {
+
+using namespace wetdem;
+using namespace wetdem::lawtest;
+
+// Dyadic lengths, so that positions, centre distances and deflections are exact.
+constexpr double kR = 0x1p-14;  // 61 µm: a glass bead of the paper's size
+constexpr double kL = 0x1p-9;   // cell edge, 32 radii
+
+// Pair (0, 1) along `axis` with deflection h; returns the kernel's results.
+PairResult press(System& s, double R0, double R1, double h, int axis) {
+  Vec x0{0.25 * kL, 0.5 * kL, 0.5 * kL};
+  Vec x1 = x0;
+  x1[axis] += R0 + R1 - h;
+  place(s, 0, x0);
+  place(s, 1, x1);
+  s.invalidate_neighbours();
+  s.compute_forces();
+  return pair_result(s);
+}
+
+TEST(LawHertz, ForceDeflectionMatchesEq1) {
+  struct Case {
+    double E, nu, R0, R1;
+  };
+  const Case cases[] = {{7e10, 0.3, kR, kR}, {7e10, 0.3, kR, 1.5 * kR}, {2e9, 0.2, 0.75 * kR, 3.0 * kR}};
+  double worst_f = 0, worst_k = 0;
+  for (const Case& c : cases) {
+    System s;
+    test::setup(s, {kL, kL, kL}, {{{0, 0, 0}, c.R0}, {{0, 0, 0}, c.R1}}, {{"hertz", {{"E", c.E}, {"nu", c.nu}}}},
+                2500.0, 0.1 * kR);
+    s.dt = 1e-9;
+    const double Rstar = c.R0 * c.R1 / (c.R0 + c.R1);
+    const double mstar = s.particles.mass[0] * s.particles.mass[1] / (s.particles.mass[0] + s.particles.mass[1]);
+    int axis = 0;
+    for (double h : {0x1p-34, 0x1p-30, 0x1p-27, 0x1.8p-24, 0x1p-21, 0x1p-19}) {
+      const PairResult r = press(s, c.R0, c.R1, h, axis);
+      axis = (axis + 1) % 3;
+      ASSERT_TRUE(r.in_range);
+      ASSERT_EQ(r.h, h);  // exact geometry
+      const double f = hertz_fn(c.E, c.nu, Rstar, h);
+      EXPECT_LE(rel(r.fn, f), 1e-12) << "h = " << h;
+      worst_f = std::max(worst_f, rel(r.fn, f));
+      // along n, no tangential force, no torque
+      EXPECT_LE(norm(r.f - r.fn * r.n), 1e-15 * f);
+      EXPECT_EQ(norm(r.t0), 0.0);
+      // tangent stiffness through the time-step bound kn/m*
+      const double kn = s.max_stiffness_over_mass() * mstar;
+      EXPECT_LE(rel(kn, hertz_kn(c.E, c.nu, Rstar, h)), 1e-12);
+      worst_k = std::max(worst_k, rel(kn, hertz_kn(c.E, c.nu, Rstar, h)));
+      // equal spheres: the paper's form E/(3(1 − ν²)) sqrt(a) h^1.5 with a the diameter
+      if (c.R0 == c.R1) {
+        EXPECT_LE(rel(r.fn, c.E / (3 * (1 - c.nu * c.nu)) * std::sqrt(2 * c.R0) * std::pow(h, 1.5)), 1e-12);
+      }
+    }
+    // apart: no force
+    const PairResult open = press(s, c.R0, c.R1, -0x1p-30, 0);
+    EXPECT_EQ(open.in_range ? open.fn : 0.0, 0.0);
+    EXPECT_EQ(s.counts().touching, 0u);
+  }
+  std::printf("[hertz] worst relative error: force %.2e, stiffness %.2e\n", worst_f, worst_k);
+}
+
+TEST(LawHertz, ReportsItsScales) {
+  auto law = test::make_law("hertz", {{"E", 5e9}, {"nu", 0.25}});
+  EXPECT_EQ(*law->scale("E"), 5e9);
+  EXPECT_EQ(*law->scale("nu"), 0.25);
+  EXPECT_FALSE(law->scale("K_N").has_value());
+  EXPECT_EQ(law->roles(), unsigned(kRoleNormal));
+  EXPECT_EQ(law->provides(), unsigned(kQuantityFnElastic | kQuantityKn));
+  EXPECT_EQ(law->needs(), 0u);
+  EXPECT_EQ(law->range(), 0.0);
+  EXPECT_TRUE(law->history().empty());
+  auto def = test::make_law("hertz", nlohmann::json::object());
+  EXPECT_EQ(*def->scale("E"), 7e10);
+  EXPECT_EQ(*def->scale("nu"), 0.3);
+}
+
+// Elastic collision: t_c = 2.868 (m*²/(R* E*² v))^(1/5), e = 1.
+struct CollisionCase {
+  double R0, R1, mass_factor1, v;
+};
+
+void elastic_collision(const CollisionCase& c, double& err_tc, double& err_e) {
+  const double E = 7e10, nu = 0.3;
+  System s;
+  const double gap = 1e-3 * c.R0;
+  const Vec x0{0.4 * kL, 0.5 * kL, 0.5 * kL};
+  const Vec x1 = x0 + Vec{c.R0 + c.R1 + gap, 0, 0};
+  test::setup(s, {kL, kL, kL}, {{x0, c.R0}, {x1, c.R1}}, {{"hertz", {{"E", E}, {"nu", nu}}}}, 2500.0, 0.2 * c.R0);
+  set_mass(s, 1, s.particles.mass[1] * c.mass_factor1);
+  const double m0 = s.particles.mass[0], m1 = s.particles.mass[1];
+  // centre of mass at rest; approach at relative speed v
+  set_velocity(s, 0, {c.v * m1 / (m0 + m1), 0, 0});
+  set_velocity(s, 1, {-c.v * m0 / (m0 + m1), 0, 0});
+  const double mstar = m0 * m1 / (m0 + m1), Rstar = c.R0 * c.R1 / (c.R0 + c.R1);
+  const double Es = E / (2 * (1 - nu * nu));
+  const double tc = 2.868 * std::pow(mstar * mstar / (Rstar * Es * Es * c.v), 0.2);
+  auto integ = test::make_verlet();
+  const Collision col = collide(s, *integ, tc / 1000.0);
+  ASSERT_TRUE(col.separated);
+  err_tc = rel(col.t_contact, tc);
+  err_e = std::abs(col.e - 1.0);
+  EXPECT_LE(err_tc, 0.01) << "t_c measured " << col.t_contact << " s, formula " << tc << " s";
+  EXPECT_LE(err_e, 1e-4) << "e = " << col.e;
+  // maximum deflection (5 m* v²/(4 k))^(2/5), k = (4/3) E* sqrt(R*)
+  const double hmax = std::pow(5 * mstar * c.v * c.v / (4 * (4.0 / 3.0) * Es * std::sqrt(Rstar)), 0.4);
+  EXPECT_LE(rel(col.h_max, hmax), 1e-3);
+}
+
+TEST(LawHertz, ElasticCollisionTimeAndRestitution) {
+  const CollisionCase cases[] = {
+      {kR, kR, 1.0, 0.1},        // equal grains
+      {kR, kR, 1.0, 1.0},        // faster
+      {kR, 2.5 * kR, 1.0, 0.3},  // unequal radii (and masses ×15.6)
+      {kR, kR, 4.0, 0.3},        // unequal masses, equal radii
+      {0.5 * kR, 2.0 * kR, 0.25, 0.05},
+  };
+  for (const auto& c : cases) {
+    double etc, ee;
+    elastic_collision(c, etc, ee);
+    std::printf("[hertz] collision R1/R0 = %.2f, m-factor %.2f, v = %.2f m/s: |t_c error| = %.2e, |e - 1| = %.2e\n",
+                c.R1 / c.R0, c.mass_factor1, c.v, etc, ee);
+  }
+}
+
+}  // namespace
