@@ -1,6 +1,9 @@
 // One whole time step (neighbour maintenance, all forces, integration, cell)
-// on the dense packing of the performance issue, reported as
-// particle-steps per second (counter "particle_steps/s").
+// on the dense packing of the performance issue (bench/data, N = 4000,
+// Φ = 0.62; replicated 2×2×2 for N = 32000), reported as particle-steps per
+// second (counter "particle_steps/s").  Configuration: diameter 1, density 1,
+// Hertz E = 1e5, ν = 0.3, μ = 0.3, ζ = 0.1, dt = 3.5e-4, skin 0.2, fixed cell;
+// "Reference" adds capillary_maugis with V_m = 1e-3 (D_r = 0.1), γ = 1.
 //
 //   build/bin/bench_step --benchmark_counters_tabular=true
 #include <benchmark/benchmark.h>
@@ -16,7 +19,7 @@ void run_steps(benchmark::State& state, const bench::Composition& laws, int repl
   bench::load_dense_packing(s, laws, replicate);
   s.threads = threads;
   auto integrator = bench::make_verlet();
-  for (int k = 0; k < 200; ++k) integrator->step(s);  // warm-up: first rebuild, history formed
+  for (int k = 0; k < 300; ++k) integrator->step(s);  // warm-up: first rebuild and sort, history formed
   const long rebuilds0 = s.neighbours.rebuilds();
   for (auto _ : state) integrator->step(s);
   const double n = static_cast<double>(s.particles.size());
@@ -24,11 +27,28 @@ void run_steps(benchmark::State& state, const bench::Composition& laws, int repl
       benchmark::Counter(n * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
   state.counters["N"] = n;
   state.counters["contacts"] = static_cast<double>(s.counts().touching);
+  state.counters["in_reach"] = static_cast<double>(s.counts().in_range);
   state.counters["pairs"] = static_cast<double>(s.contacts.size());
   state.counters["rebuilds"] = static_cast<double>(s.neighbours.rebuilds() - rebuilds0);
 }
 
-void BM_Step_Linear_4000(benchmark::State& st) { run_steps(st, bench::linear_composition(), 1, 1); }
-BENCHMARK(BM_Step_Linear_4000)->Unit(benchmark::kMicrosecond)->MinTime(2.0)->UseRealTime();
+void BM_Step_Linear(benchmark::State& st) { run_steps(st, bench::linear_composition(), 1, 1); }
+void BM_Step_HertzMindlinViscous(benchmark::State& st) {
+  run_steps(st, bench::hertz_mindlin_viscous(), static_cast<int>(st.range(0)), static_cast<int>(st.range(1)));
+}
+void BM_Step_Reference(benchmark::State& st) {
+  run_steps(st, bench::reference_composition(), static_cast<int>(st.range(0)), static_cast<int>(st.range(1)));
+}
+
+BENCHMARK(BM_Step_Linear)->Unit(benchmark::kMicrosecond)->MinTime(2.0)->UseRealTime();
+// args: replication per axis (1: N = 4000, 2: N = 32000), threads
+BENCHMARK(BM_Step_HertzMindlinViscous)
+    ->ArgNames({"rep", "threads"})
+    ->Args({1, 1})->Args({1, 2})->Args({2, 1})->Args({2, 2})
+    ->Unit(benchmark::kMicrosecond)->MinTime(2.0)->UseRealTime();
+BENCHMARK(BM_Step_Reference)
+    ->ArgNames({"rep", "threads"})
+    ->Args({1, 1})->Args({1, 2})
+    ->Unit(benchmark::kMicrosecond)->MinTime(2.0)->UseRealTime();
 
 }  // namespace

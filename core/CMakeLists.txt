@@ -18,10 +18,12 @@ target_include_directories(wetdem_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_BINARY_DIR}/generated>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(wetdem_core PUBLIC nlohmann_json::nlohmann_json Eigen3::Eigen PRIVATE OpenMP::OpenMP_CXX ${CMAKE_DL_LIBS})
+# Module folders: the build tree's (used only by the library in the build tree)
+# and, relative to wherever the installed library lies, ../wetdem/modules.
 target_compile_definitions(wetdem_core PRIVATE
   WETDEM_BUILD_MODULE_DIR="${WETDEM_MODULE_BUILD_DIR}"
-  WETDEM_INSTALL_MODULE_DIR="${CMAKE_INSTALL_FULL_LIBDIR}/wetdem/modules")
-set_target_properties(wetdem_core PROPERTIES OUTPUT_NAME wetdem_core VERSION ${PROJECT_VERSION}
+  WETDEM_BUILD_CORE_DIR="${CMAKE_CURRENT_BINARY_DIR}")
+set_target_properties(wetdem_core PROPERTIES OUTPUT_NAME wetdem_core EXPORT_NAME core VERSION ${PROJECT_VERSION}
                                              SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR})
 install(TARGETS wetdem_core EXPORT wetdemTargets LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY include/wetdem DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

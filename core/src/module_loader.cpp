@@ -25,12 +25,20 @@ std::vector<fs::path> ModuleLoader::default_search_path(const std::vector<fs::pa
     while (std::getline(ss, item, ':'))
       if (!item.empty()) out.emplace_back(item);
   }
-#ifdef WETDEM_BUILD_MODULE_DIR
-  out.emplace_back(WETDEM_BUILD_MODULE_DIR);
+  // Where this library lies: the build tree's module folder when it is the
+  // build tree's library, else <libdir>/wetdem/modules of its installation.
+  Dl_info info{};
+  if (dladdr(reinterpret_cast<void*>(&builtin_modules), &info) && info.dli_fname) {
+    std::error_code ec;
+    const fs::path lib_dir = fs::weakly_canonical(fs::path(info.dli_fname), ec).parent_path();
+#ifdef WETDEM_BUILD_CORE_DIR
+    if (!ec && lib_dir == fs::weakly_canonical(WETDEM_BUILD_CORE_DIR, ec)) {
+      out.emplace_back(WETDEM_BUILD_MODULE_DIR);
+      return out;
+    }
 #endif
-#ifdef WETDEM_INSTALL_MODULE_DIR
-  out.emplace_back(WETDEM_INSTALL_MODULE_DIR);
-#endif
+    out.push_back(lib_dir / "wetdem" / "modules");
+  }
   return out;
 }
 

@@ -115,70 +115,99 @@ void System::evaluate_chunk(std::size_t chunk, Scratch& s, bool scatter) {
   const double e0 = cell.rate(0), e1 = cell.rate(1), e2 = cell.rate(2);
   const double range = neighbours.range;
   const std::size_t ncol = C.history.size();
+  // Raw pointers: the uint8_t stores below would otherwise make the compiler
+  // reload every vector's data pointer after each of them (char aliasing).
+  const double* __restrict sx = P.sx.data();
+  const double* __restrict sy = P.sy.data();
+  const double* __restrict sz = P.sz.data();
+  const double* __restrict rad = P.radius.data();
+  const std::uint32_t* __restrict ci = C.i.data();
+  const std::uint32_t* __restrict cj = C.j.data();
+  const std::int8_t* __restrict shx = C.shx.data();
+  const std::int8_t* __restrict shy = C.shy.data();
+  const std::int8_t* __restrict shz = C.shz.data();
+  std::uint8_t* __restrict state = C.state.data();
 
-  // 1. gather the pairs within reach and their geometry.
+  // 1. the pairs within reach: branch vector, in pair order.
   std::size_t n = 0;
   for (std::size_t p = p0; p < p1; ++p) {
-    const std::uint32_t a = C.i[p], b = C.j[p];
-    const double dx = L0 * (P.sx[b] + C.shx[p] - P.sx[a]);
-    const double dy = L1 * (P.sy[b] + C.shy[p] - P.sy[a]);
-    const double dz = L2 * (P.sz[b] + C.shz[p] - P.sz[a]);
+    const std::uint32_t a = ci[p], b = cj[p];
+    const double dx = L0 * (sx[b] + shx[p] - sx[a]);
+    const double dy = L1 * (sy[b] + shy[p] - sy[a]);
+    const double dz = L2 * (sz[b] + shz[p] - sz[a]);
     const double r2 = dx * dx + dy * dy + dz * dz;
-    const double Ra = P.radius[a], Rb = P.radius[b];
-    const double reach = Ra + Rb + range;
-    if (r2 >= reach * reach) {
-      if (C.state[p] & kInRange) {
-        for (std::size_t c = 0; c < ncol; ++c) C.history[c][p] = 0.0;
-        C.fx[p] = C.fy[p] = C.fz[p] = C.fn[p] = 0.0;
-        C.tix[p] = C.tiy[p] = C.tiz[p] = C.tjx[p] = C.tjy[p] = C.tjz[p] = 0.0;
-      }
-      C.state[p] = 0;
-      continue;
+    const double reach = rad[a] + rad[b] + range;
+    if (r2 < reach * reach) {
+      s.pair[n] = static_cast<std::uint32_t>(p);
+      s.i[n] = a;
+      s.j[n] = b;
+      s.nx[n] = dx;  // branch vector for now, normalised below
+      s.ny[n] = dy;
+      s.nz[n] = dz;
+      s.r[n] = r2;
+      ++n;
+    } else if (state[p] & kInRange) {  // left the reach of every law: history dropped
+      for (std::size_t c = 0; c < ncol; ++c) C.history[c][p] = 0.0;
+      C.fx[p] = C.fy[p] = C.fz[p] = C.fn[p] = 0.0;
+      C.tix[p] = C.tiy[p] = C.tiz[p] = C.tjx[p] = C.tjy[p] = C.tjz[p] = 0.0;
+      state[p] = 0;
     }
-    const double r = std::sqrt(r2);
-    const double inv = 1.0 / r;
-    const double nx = dx * inv, ny = dy * inv, nz = dz * inv;
-    const double h = Ra + Rb - r;
-    const double la = Ra - 0.5 * h, lb = Rb - 0.5 * h;
-    const double dvx = P.vx[b] - P.vx[a] + e0 * dx;
-    const double dvy = P.vy[b] - P.vy[a] + e1 * dy;
-    const double dvz = P.vz[b] - P.vz[a] + e2 * dz;
-    // lever-weighted spin: la w_a + lb w_b, crossed with n
-    const double sx = la * P.wx[a] + lb * P.wx[b];
-    const double sy = la * P.wy[a] + lb * P.wy[b];
-    const double sz = la * P.wz[a] + lb * P.wz[b];
-    s.pair[n] = static_cast<std::uint32_t>(p);
-    s.i[n] = a;
-    s.j[n] = b;
-    s.nx[n] = nx;
-    s.ny[n] = ny;
-    s.nz[n] = nz;
-    s.r[n] = r;
-    s.h[n] = h;
-    s.Rstar[n] = Ra * Rb / (Ra + Rb);
-    s.mstar[n] = P.mass[a] * P.mass[b] / (P.mass[a] + P.mass[b]);
-    s.li[n] = la;
-    s.lj[n] = lb;
-    s.dvx[n] = dvx;
-    s.dvy[n] = dvy;
-    s.dvz[n] = dvz;
-    s.vcx[n] = dvx - (sy * nz - sz * ny);
-    s.vcy[n] = dvy - (sz * nx - sx * nz);
-    s.vcz[n] = dvz - (sx * ny - sy * nx);
-    s.wrx[n] = P.wx[a] - P.wx[b];
-    s.wry[n] = P.wy[a] - P.wy[b];
-    s.wrz[n] = P.wz[a] - P.wz[b];
-    s.wmx[n] = 0.5 * (P.wx[a] + P.wx[b]);
-    s.wmy[n] = 0.5 * (P.wy[a] + P.wy[b]);
-    s.wmz[n] = 0.5 * (P.wz[a] + P.wz[b]);
-    s.fn_elastic[n] = s.kn[n] = s.fn[n] = 0.0;
-    s.ftx[n] = s.fty[n] = s.ftz[n] = 0.0;
-    s.mx[n] = s.my[n] = s.mz[n] = 0.0;
-    s.flags[n] = static_cast<std::uint8_t>(kInRange | (h > 0.0 ? kTouching : 0));
-    ++n;
   }
 
-  // 2. every law of the composition, once on the batch.
+  // 2. geometry and kinematics of the batch.
+  {
+    const double* __restrict vx = P.vx.data();
+    const double* __restrict vy = P.vy.data();
+    const double* __restrict vz = P.vz.data();
+    const double* __restrict wx = P.wx.data();
+    const double* __restrict wy = P.wy.data();
+    const double* __restrict wz = P.wz.data();
+    const double* __restrict mass = P.mass.data();
+    for (std::size_t k = 0; k < n; ++k) {
+      const std::uint32_t a = s.i[k], b = s.j[k];
+      const double dx = s.nx[k], dy = s.ny[k], dz = s.nz[k];
+      const double r = std::sqrt(s.r[k]);
+      const double inv = 1.0 / r;
+      const double nx = dx * inv, ny = dy * inv, nz = dz * inv;
+      const double Ra = rad[a], Rb = rad[b];
+      const double h = Ra + Rb - r;
+      const double la = Ra - 0.5 * h, lb = Rb - 0.5 * h;
+      const double dvx = vx[b] - vx[a] + e0 * dx;
+      const double dvy = vy[b] - vy[a] + e1 * dy;
+      const double dvz = vz[b] - vz[a] + e2 * dz;
+      const double wax = wx[a], way = wy[a], waz = wz[a], wbx = wx[b], wby = wy[b], wbz = wz[b];
+      // lever-weighted spin la w_a + lb w_b, crossed with n
+      const double qx = la * wax + lb * wbx, qy = la * way + lb * wby, qz = la * waz + lb * wbz;
+      s.nx[k] = nx;
+      s.ny[k] = ny;
+      s.nz[k] = nz;
+      s.r[k] = r;
+      s.h[k] = h;
+      s.Rstar[k] = Ra * Rb / (Ra + Rb);
+      const double ma = mass[a], mb = mass[b];
+      s.mstar[k] = ma * mb / (ma + mb);
+      s.li[k] = la;
+      s.lj[k] = lb;
+      s.dvx[k] = dvx;
+      s.dvy[k] = dvy;
+      s.dvz[k] = dvz;
+      s.vcx[k] = dvx - (qy * nz - qz * ny);
+      s.vcy[k] = dvy - (qz * nx - qx * nz);
+      s.vcz[k] = dvz - (qx * ny - qy * nx);
+      s.wrx[k] = wax - wbx;
+      s.wry[k] = way - wby;
+      s.wrz[k] = waz - wbz;
+      s.wmx[k] = 0.5 * (wax + wbx);
+      s.wmy[k] = 0.5 * (way + wby);
+      s.wmz[k] = 0.5 * (waz + wbz);
+      s.fn_elastic[k] = s.kn[k] = s.fn[k] = 0.0;
+      s.ftx[k] = s.fty[k] = s.ftz[k] = 0.0;
+      s.mx[k] = s.my[k] = s.mz[k] = 0.0;
+      s.flags[k] = static_cast<std::uint8_t>(kInRange | (h > 0.0 ? kTouching : 0));
+    }
+  }
+
+  // 3. every law of the composition, once on the batch.
   s.batch.n = n;
   s.batch.dt = dt;
   if (n > 0)
@@ -187,7 +216,23 @@ void System::evaluate_chunk(std::size_t chunk, Scratch& s, bool scatter) {
       laws_[l].law->compute(s.batch);
     }
 
-  // 3. pair forces, torques, virial and statistics.
+  // 4. pair forces, torques, virial and statistics.
+  double* __restrict Cfx = C.fx.data();
+  double* __restrict Cfy = C.fy.data();
+  double* __restrict Cfz = C.fz.data();
+  double* __restrict Cfn = C.fn.data();
+  double* __restrict Ctix = C.tix.data();
+  double* __restrict Ctiy = C.tiy.data();
+  double* __restrict Ctiz = C.tiz.data();
+  double* __restrict Ctjx = C.tjx.data();
+  double* __restrict Ctjy = C.tjy.data();
+  double* __restrict Ctjz = C.tjz.data();
+  double* __restrict Pfx = P.fx.data();
+  double* __restrict Pfy = P.fy.data();
+  double* __restrict Pfz = P.fz.data();
+  double* __restrict Ptx = P.tx.data();
+  double* __restrict Pty = P.ty.data();
+  double* __restrict Ptz = P.tz.data();
   Sym3 vir{};
   InteractionCounts cnt{};
   double kmax = 0.0, omax = 0.0;
@@ -200,33 +245,33 @@ void System::evaluate_chunk(std::size_t chunk, Scratch& s, bool scatter) {
     const double Fx = fn * nx + ftx, Fy = fn * ny + fty, Fz = fn * nz + ftz;
     // c = n × ft; torque on i: (l_i n) × (−F) = −l_i c; on j: (−l_j n) × F = −l_j c.
     const double cx = ny * ftz - nz * fty, cy = nz * ftx - nx * ftz, cz = nx * fty - ny * ftx;
-    C.fx[p] = Fx;
-    C.fy[p] = Fy;
-    C.fz[p] = Fz;
-    C.fn[p] = fn;
-    C.tix[p] = -s.li[k] * cx + s.mx[k];
-    C.tiy[p] = -s.li[k] * cy + s.my[k];
-    C.tiz[p] = -s.li[k] * cz + s.mz[k];
-    C.tjx[p] = -s.lj[k] * cx - s.mx[k];
-    C.tjy[p] = -s.lj[k] * cy - s.my[k];
-    C.tjz[p] = -s.lj[k] * cz - s.mz[k];
+    const double tix = -s.li[k] * cx + s.mx[k], tiy = -s.li[k] * cy + s.my[k], tiz = -s.li[k] * cz + s.mz[k];
+    const double tjx = -s.lj[k] * cx - s.mx[k], tjy = -s.lj[k] * cy - s.my[k], tjz = -s.lj[k] * cz - s.mz[k];
+    Cfx[p] = Fx;
+    Cfy[p] = Fy;
+    Cfz[p] = Fz;
+    Cfn[p] = fn;
+    Ctix[p] = tix;
+    Ctiy[p] = tiy;
+    Ctiz[p] = tiz;
+    Ctjx[p] = tjx;
+    Ctjy[p] = tjy;
+    Ctjz[p] = tjz;
     if (scatter) {  // serial: straight into the grains, in pair order (see reduce_forces)
       const std::uint32_t a = s.i[k], b = s.j[k];
-      P.fx[a] -= Fx;
-      P.fy[a] -= Fy;
-      P.fz[a] -= Fz;
-      P.fx[b] += Fx;
-      P.fy[b] += Fy;
-      P.fz[b] += Fz;
-      P.tx[a] += C.tix[p];
-      P.ty[a] += C.tiy[p];
-      P.tz[a] += C.tiz[p];
-      P.tx[b] += C.tjx[p];
-      P.ty[b] += C.tjy[p];
-      P.tz[b] += C.tjz[p];
+      Pfx[a] -= Fx;
+      Pfy[a] -= Fy;
+      Pfz[a] -= Fz;
+      Pfx[b] += Fx;
+      Pfy[b] += Fy;
+      Pfz[b] += Fz;
+      Ptx[a] += tix;
+      Pty[a] += tiy;
+      Ptz[a] += tiz;
+      Ptx[b] += tjx;
+      Pty[b] += tjy;
+      Ptz[b] += tjz;
     }
-    const std::uint8_t f = s.flags[k];
-    C.state[p] = f;
     const double r = s.r[k];
     const double dx = r * nx, dy = r * ny, dz = r * nz;
     vir[0] += Fx * dx;
@@ -235,13 +280,14 @@ void System::evaluate_chunk(std::size_t chunk, Scratch& s, bool scatter) {
     vir[3] += 0.5 * (Fy * dz + Fz * dy);  // symmetric part: F ⊗ r is symmetric only at equilibrium
     vir[4] += 0.5 * (Fx * dz + Fz * dx);
     vir[5] += 0.5 * (Fx * dy + Fy * dx);
-    ++cnt.in_range;
+    const std::uint8_t f = s.flags[k];
+    state[p] = f;
     if (f & kTouching) {
       ++cnt.touching;
       kmax = std::max(kmax, s.kn[k] / s.mstar[k]);
-      const double rmin = std::min(particles.radius[s.i[k]], particles.radius[s.j[k]]);
-      if (s.h[k] / rmin > omax) {
-        omax = s.h[k] / rmin;
+      const double ov = s.h[k] / std::min(rad[s.i[k]], rad[s.j[k]]);
+      if (ov > omax) {
+        omax = ov;
         opair = p;
       }
     } else if (f & kDistant) {
@@ -249,6 +295,7 @@ void System::evaluate_chunk(std::size_t chunk, Scratch& s, bool scatter) {
     }
     if (f & kSliding) ++cnt.sliding;
   }
+  cnt.in_range = n;
   chunk_virial_[chunk] = vir;
   chunk_counts_[chunk] = cnt;
   chunk_kmax_[chunk] = kmax;

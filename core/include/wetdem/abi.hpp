@@ -9,7 +9,7 @@
 #pragma once
 #include <cstdint>
 
-#define WETDEM_ABI_VERSION 1u
+#define WETDEM_ABI_VERSION 2u  // 2: HistoryColumn::odd
 
 #if defined(_WIN32)
 #define WETDEM_EXPORT __declspec(dllexport)

@@ -49,8 +49,9 @@ struct HistoryColumn {
   std::string name;  ///< e.g. "ft_x"; stored as "<law>.<name>"
   std::string unit;  ///< e.g. "N"
   /// True when the value changes sign if the roles of i and j are exchanged
-  /// (e.g. a force on j, a moment on i, a component along n); false for
-  /// symmetric values (a stiffness, a flag).  The kernel renumbers grains for
+  /// (e.g. the components of a force on j or of a moment on i); false for
+  /// symmetric values (a stiffness, a flag, the component along n of a moment
+  /// on i: both the moment and n change sign).  The kernel renumbers grains for
   /// cache locality and then exchanges i and j of some pairs.
   bool odd = false;
 };
@@ -74,8 +75,9 @@ class ContactLaw {
   virtual void compute(const ContactBatch& batch) const = 0;
 
   /// Characteristic scales the law can report for reduced quantities, by
-  /// name: "F0" (maximum capillary force, N), "D_r" (rupture distance, m),
-  /// "E" and "nu" (Hertz), "K_N" (linear normal stiffness, N/m).
+  /// name: "gamma_cos_theta" (N/m; the run forms F0 = π a γ cosθ with its
+  /// reference diameter a), "D_r" (rupture distance, m), "E" and "nu"
+  /// (Hertz), "K_N" (linear normal stiffness, N/m).
   virtual std::optional<double> scale(std::string_view /*name*/) const { return std::nullopt; }
 };
 

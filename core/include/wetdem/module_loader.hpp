@@ -3,8 +3,10 @@
 // A module `NAME` of kind K lives in a file named
 //     wetdem_law_NAME.so | wetdem_protocol_NAME.so | wetdem_integrator_NAME.so
 // searched, in order, in: the recipe's own /modules/paths, the folders of
-// $WETDEM_MODULE_PATH (':'-separated), the build tree's module folder, and the
-// install prefix (lib/wetdem/modules).  The first file found is loaded
+// $WETDEM_MODULE_PATH (':'-separated), and the modules of this library: the
+// build tree's module folder when the kernel library is the build tree's, or
+// <libdir>/wetdem/modules next to the installed library (wherever the install
+// prefix is).  The first file found is loaded
 // (dlopen), its entry point `wetdem_module_descriptor` is called and the
 // descriptor checked: ABI version (a mismatch is refused with both versions),
 // kind and name.  Libraries stay loaded for the life of the process.

@@ -8,8 +8,10 @@
 //
 // Objectivity: before the increment, the stored F_T is carried along with the
 // pair's rigid-body motion — projected onto the current tangent plane with its
-// magnitude kept (this turns it exactly with the normal's tilt), then turned
-// about n by the mean spin (ω_i + ω_j)/2 · n dt (Kuhn & Bagi 2004).
+// magnitude kept, then turned about n by the mean spin (ω_i + ω_j)/2 · n dt
+// (Kuhn & Bagi 2004).  The magnitude is kept exactly; the direction follows a
+// rigid rotation to first order in the rotation per step (1.4e-4 rad drift
+// over a quarter turn in 4000 steps, tests/test_law_objectivity.cpp).
 #pragma once
 #include <cmath>
 
