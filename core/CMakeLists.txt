@@ -8,6 +8,7 @@ add_library(wetdem_core SHARED
   src/neighbour.cpp
   src/system.cpp
   src/velocity_verlet.cpp
+  src/cell_control.cpp
   src/module_loader.cpp
   src/scales.cpp
 )
