@@ -9,5 +9,6 @@ namespace wetdem::cli {
 int cmd_run(const std::vector<std::string>& args, const std::string& command_line);
 int cmd_check(const std::vector<std::string>& args);
 int cmd_modules(const std::vector<std::string>& args);
+int cmd_sweep(const std::vector<std::string>& args);
 
 }  // namespace wetdem::cli

@@ -18,6 +18,7 @@ const char* kUsage =
     "  run RECIPE --out DIR [--set /ptr=value ...] [--threads N]   run a recipe\n"
     "  run --resume DIR [--threads N]                               continue a run from its checkpoint\n"
     "  check RECIPE [--set /ptr=value ...]                          validate, print the resolved recipe\n"
+    "  sweep SWEEP.json --out DIR [-j K]                            run a recipe over parameter values and seeds\n"
     "  modules [--path DIR ...]                                     list the modules found\n"
     "\n"
     "  wetdem <command> --help   options of a command\n"
@@ -45,6 +46,7 @@ int main(int argc, char** argv) {
   if (cmd == "run") return wetdem::cli::cmd_run(args, command_line);
   if (cmd == "check") return wetdem::cli::cmd_check(args);
   if (cmd == "modules") return wetdem::cli::cmd_modules(args);
+  if (cmd == "sweep") return wetdem::cli::cmd_sweep(args);
   std::cerr << "wetdem: unknown command '" << cmd << "'\n\n" << kUsage;
   return 2;
 }

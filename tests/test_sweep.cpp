@@ -1,0 +1,121 @@
+// `wetdem sweep`: expansion of grids, variants and seeds; validation before
+// anything runs; running K at a time; resuming without redoing finished
+// variants; one table of all results.
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include "cli.hpp"
+#include "wetdem/io/json_check.hpp"
+#include "wetdem/io/sweep.hpp"
+
+using namespace wetdem;
+namespace fs = std::filesystem;
+
+namespace {
+
+#define EXPECT_HAS(text, piece) EXPECT_NE((text).find(piece), std::string::npos) << "text was:\n" << (text)
+
+/// A folder with a fast dynamics recipe (27 grains) and a sweep file.
+fs::path sweep_dir(const std::string& name, const std::string& sweep_body) {
+  const fs::path d = test::fresh_dir(name);
+  std::string csv = "id,x,y,z,diameter\n";
+  int id = 0;
+  for (int a = 0; a < 3; ++a)
+    for (int b = 0; b < 3; ++b)
+      for (int c = 0; c < 3; ++c)
+        csv += std::to_string(id++) + "," + std::to_string(0.98 * a + 0.5) + "," + std::to_string(0.98 * b + 0.5) +
+               "," + std::to_string(0.98 * c + 0.5) + ",1\n";
+  test::write_text(d / "grains.csv", csv);
+  test::write_text(d / "recipe.json", R"({
+  "particles": {"file": "grains.csv", "density": 1.0},
+  "cell": {"L": [2.94, 2.94, 2.94]},
+  "contact_laws": [{"law": "linear", "K_N": 1000.0, "mu": 0.3}, {"law": "viscous", "zeta": 0.3}],
+  "time_step": {"dt": 1e-3},
+  "neighbour": {"skin_over_a": 0.1},
+  "output": {"vtk": false, "xyz": false},
+  "protocol": [{"protocol": "dynamics", "steps": 200, "every": 100}]
+})");
+  test::write_text(d / "sweep.json", sweep_body);
+  return d;
+}
+
+}  // namespace
+
+TEST(Sweep, GridTimesSeedsExpandsToNamedVariants) {
+  const fs::path d = sweep_dir("sweep_expand", R"({
+    "recipe": "recipe.json",
+    "set": {"/protocol/0/steps": 100},
+    "grid": {"/contact_laws/0/mu": [0.1, 0.5], "/contact_laws/1/zeta": [0.2, 0.4, 0.6]},
+    "seeds": [3, 4],
+    "table": "dynamics.csv"
+  })");
+  const io::Sweep s = io::load_sweep(d / "sweep.json");
+  ASSERT_EQ(s.variants.size(), 12u);
+  EXPECT_EQ(s.table, "dynamics.csv");
+  EXPECT_EQ(s.labels, (std::vector<std::string>{"mu", "zeta", "seed"}));
+  EXPECT_EQ(s.variants[0].name, "mu=0.1,zeta=0.2,seed=3");
+  EXPECT_EQ(s.variants[11].name, "mu=0.5,zeta=0.6,seed=4");
+  const auto& o = s.variants[7].overrides;  // mu=0.5, zeta=0.2, seed=4
+  EXPECT_EQ(o.front(), "/protocol/0/steps=100") << "common overrides come first";
+  EXPECT_NE(std::find(o.begin(), o.end(), "/contact_laws/0/mu=0.5"), o.end());
+  EXPECT_NE(std::find(o.begin(), o.end(), "/seed=4"), o.end());
+}
+
+TEST(Sweep, ExplicitVariantsAndErrorsNamingTheVariant) {
+  const fs::path d = sweep_dir("sweep_variants", R"({
+    "recipe": "recipe.json",
+    "variants": [{"name": "soft", "set": {"/contact_laws/0/K_N": 500}},
+                 {"name": "stiff", "set": {"/contact_laws/0/K_N": 2000}}]
+  })");
+  const io::Sweep s = io::load_sweep(d / "sweep.json");
+  ASSERT_EQ(s.variants.size(), 2u);
+  EXPECT_EQ(s.variants[1].name, "stiff");
+  EXPECT_EQ(s.variants[1].overrides, (std::vector<std::string>{"/contact_laws/0/K_N=2000"}));
+
+  test::write_text(d / "bad.json", R"({"recipe": "recipe.json", "grid": {"/contact_laws/0/mu": [0.3, -1]}})");
+  try {
+    io::load_sweep(d / "bad.json");
+    FAIL() << "a bad value must be refused before anything runs";
+  } catch (const io::RecipeError& e) {
+    EXPECT_HAS(std::string(e.what()), "variant 'mu=-1'");
+    EXPECT_HAS(std::string(e.what()), "/contact_laws/0/mu: must be >= 0, got -1");
+  }
+  test::write_text(d / "bad2.json", R"({"recipe": "recipe.json", "grid": {"mu": [0.3]}})");
+  EXPECT_THROW(io::load_sweep(d / "bad2.json"), io::RecipeError);
+  test::write_text(d / "bad3.json", R"({"recipe": "recipe.json", "colour": 1})");
+  EXPECT_THROW(io::load_sweep(d / "bad3.json"), io::RecipeError);
+}
+
+TEST(Sweep, RunsTwoAtATimeResumesWithoutRedoingAndGathersOneTable) {
+  const fs::path d = sweep_dir("sweep_run", R"({
+    "recipe": "recipe.json",
+    "grid": {"/contact_laws/0/mu": [0.1, 0.2, 0.3]},
+    "table": "dynamics.csv"
+  })");
+  const std::string cmd = "sweep " + (d / "sweep.json").string() + " --out " + (d / "out").string() + " -j 2";
+  auto r = test::wetdem_cli(cmd);
+  ASSERT_EQ(r.status, 0) << r.output;
+  for (const char* v : {"mu=0.1", "mu=0.2", "mu=0.3"}) EXPECT_TRUE(fs::exists(d / "out" / v / "DONE")) << v;
+  const std::string table = test::read_text(d / "out/results.csv");
+  EXPECT_EQ(table.substr(0, table.find('\n')), "variant,mu,step,time,dt,kinetic_energy,sigma_xx,sigma_yy,sigma_zz,"
+                                               "sigma_yz,sigma_xz,sigma_xy,pressure,contacts,distant,phi,L1,L2,L3,rebuilds");
+  EXPECT_EQ(std::count(table.begin(), table.end(), '\n'), 1 + 3 * 3);  // header + 3 rows per variant
+  EXPECT_HAS(table, "mu=0.2,0.2,200,");
+
+  // An interrupted sweep: one variant lost its result; the others are not redone.
+  const std::string kept = test::read_text(d / "out/mu=0.1/dynamics.csv");
+  fs::remove_all(d / "out/mu=0.3");
+  r = test::wetdem_cli(cmd);
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_HAS(r.output, "2 already done");
+  EXPECT_EQ(test::read_text(d / "out/mu=0.1/dynamics.csv"), kept);
+  EXPECT_TRUE(fs::exists(d / "out/mu=0.3/DONE"));
+  EXPECT_EQ(test::read_text(d / "out/results.csv"), table) << "same results after the resume";
+
+  // A different sweep into the same folder is refused.
+  test::write_text(d / "other.json", R"({"recipe": "recipe.json", "grid": {"/contact_laws/0/mu": [0.4]}})");
+  r = test::wetdem_cli("sweep " + (d / "other.json").string() + " --out " + (d / "out").string());
+  EXPECT_EQ(r.status, 2);
+  EXPECT_HAS(r.output, "holds another sweep");
+}
