@@ -15,26 +15,11 @@ namespace {
 #define EXPECT_HAS(text, piece) EXPECT_NE((text).find(piece), std::string::npos) << "output was:\n" << (text)
 
 /// A folder with grains.csv (27 grains, touching neighbours) and recipe.json.
-fs::path recipe_dir(const std::string& name, const std::string& extra_protocol_json = "",
-                    double dt = 1e-3) {
+fs::path recipe_dir(const std::string& name, const std::string& extra_protocol_json = "", double dt = 1e-3) {
   const fs::path d = fresh_dir(name);
-  std::string csv = "id,x,y,z,diameter\n";
-  int id = 0;
-  for (int a = 0; a < 3; ++a)
-    for (int b = 0; b < 3; ++b)
-      for (int c = 0; c < 3; ++c)
-        csv += std::to_string(id++) + "," + std::to_string(0.98 * a + 0.5) + "," + std::to_string(0.98 * b + 0.5) +
-               "," + std::to_string(0.98 * c + 0.5) + ",1\n";
-  write_text(d / "grains.csv", csv);
-  write_text(d / "recipe.json", R"({
-  "title": "cli test",
-  "particles": {"file": "grains.csv", "density": 1.0},
-  "cell": {"L": [2.94, 2.94, 2.94]},
-  "contact_laws": [{"law": "linear", "K_N": 1000.0, "mu": 0.3}, {"law": "viscous", "zeta": 0.3}],
-  "time_step": {"dt": )" + std::to_string(dt) + R"(},
-  "neighbour": {"skin_over_a": 0.1},
-  "protocol": [{"protocol": "dynamics", "steps": 300, "every": 50)" + extra_protocol_json + R"(}]
-})");
+  write_lattice_grains(d);
+  write_text(d / "recipe.json",
+             lattice_recipe(R"({"protocol": "dynamics", "steps": 300, "every": 50)" + extra_protocol_json + "}", dt));
   return d;
 }
 

@@ -134,8 +134,11 @@ void interrupted_run_matches(int sig, const std::string& name) {
   }
   kill(pid, sig);
   const int st = wait_status(pid);
-  if (sig == SIGKILL) ASSERT_TRUE(WIFSIGNALED(st)) << "the run ended before it could be killed";
-  if (sig == SIGTERM) ASSERT_EQ(WEXITSTATUS(st), 3) << "a stop on request exits with status 3";
+  if (sig == SIGKILL) {
+    ASSERT_TRUE(WIFSIGNALED(st)) << "the run ended before it could be killed";
+  } else {
+    ASSERT_EQ(WEXITSTATUS(st), 3) << "a stop on request exits with status 3";
+  }
   ASSERT_LT(fs::file_size(d / "cut/compression.csv"), fs::file_size(d / "ref/compression.csv"));
   auto res = test::wetdem_cli("run --resume " + (d / "cut").string() + " -q");
   ASSERT_EQ(res.status, 0) << res.output;

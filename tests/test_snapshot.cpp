@@ -13,6 +13,8 @@
 #include <string>
 #include <vector>
 
+#include "wetdem/io/files.hpp"
+#include "wetdem/format.hpp"
 #include "wetdem/io/snapshot.hpp"
 
 namespace fs = std::filesystem;
@@ -431,15 +433,15 @@ TEST_F(SnapshotTest, XyzHeaderAndRowsRoundTrip) {
   EXPECT_EQ(lines[0], "5");
 
   const std::string& info = lines[1];
-  const std::string lattice = "Lattice=\"" + format_double(st.L[0]) + " 0 0 0 " +
-                              format_double(st.L[1]) + " 0 0 0 " + format_double(st.L[2]) + "\"";
+  const std::string lattice = "Lattice=\"" + wetdem::shortest(st.L[0]) + " 0 0 0 " +
+                              wetdem::shortest(st.L[1]) + " 0 0 0 " + wetdem::shortest(st.L[2]) + "\"";
   EXPECT_EQ(info.rfind(lattice, 0), 0u) << info;
   EXPECT_NE(info.find("Origin=\"0 0 0\""), std::string::npos);
   EXPECT_NE(info.find("pbc=\"T T T\""), std::string::npos);
   EXPECT_NE(info.find(" Properties=species:S:1:pos:R:3:radius:R:1:velo:R:3:omega:R:3:force:R:3:"
                       "id:I:1:n_neighb:I:1 "),
             std::string::npos);
-  EXPECT_NE(info.find(" Time=" + format_double(st.time) + " "), std::string::npos);
+  EXPECT_NE(info.find(" Time=" + wetdem::shortest(st.time) + " "), std::string::npos);
   EXPECT_NE(info.find(" Step=123456789 "), std::string::npos);
   EXPECT_NE(info.find(" P_star=0.5 branch=load note=\"two words\""), std::string::npos);
   // The L values parse back exactly.
@@ -477,8 +479,8 @@ TEST_F(SnapshotTest, XyzLeavesOutMissingArrays) {
   EXPECT_EQ(lines[1],
             "Lattice=\"2 0 0 0 2 0 0 0 2\" Origin=\"0 0 0\" pbc=\"T T T\" "
             "Properties=species:S:1:pos:R:3:radius:R:1 Time=0 Step=0");
-  EXPECT_EQ(lines[2], "X " + format_double(st.x[0]) + " " + format_double(st.y[0]) + " " +
-                          format_double(st.z[0]) + " " + format_double(st.r[0]));
+  EXPECT_EQ(lines[2], "X " + wetdem::shortest(st.x[0]) + " " + wetdem::shortest(st.y[0]) + " " +
+                          wetdem::shortest(st.z[0]) + " " + wetdem::shortest(st.r[0]));
 }
 
 TEST_F(SnapshotTest, XyzRejectsBadInfoBeforeTouchingTheFile) {
@@ -536,7 +538,7 @@ TEST_F(SnapshotTest, MissingDirectoryThrowsNamingThePath) {
 
 TEST_F(SnapshotTest, AbandonedWriterKeepsTheOldFile) {
   const fs::path file = dir_ / "state.txt";
-  write_file_atomically(file, "old content\n");
+  write_file_atomic(file, "old content\n");
   {
     AtomicFileWriter w(file);
     w.write("new, half written");
@@ -550,7 +552,7 @@ TEST_F(SnapshotTest, AbandonedWriterKeepsTheOldFile) {
 TEST_F(SnapshotTest, FailedRenameThrowsAndCleansUp) {
   const fs::path target = dir_ / "occupied";
   fs::create_directories(target / "child");  // a non-empty directory cannot be replaced
-  EXPECT_THROW(write_file_atomically(target, "x"), std::runtime_error);
+  EXPECT_THROW(write_file_atomic(target, "x"), std::runtime_error);
   EXPECT_TRUE(tmp_files().empty());
   EXPECT_TRUE(fs::is_directory(target));
 }
@@ -576,12 +578,12 @@ TEST_F(SnapshotTest, InconsistentViewsAreRejected) {
 }
 
 TEST(FormatDouble, IsShortestRoundTrip) {
-  EXPECT_EQ(format_double(0.1), "0.1");
-  EXPECT_EQ(format_double(2.0), "2");
+  EXPECT_EQ(wetdem::shortest(0.1), "0.1");
+  EXPECT_EQ(wetdem::shortest(2.0), "2");
   const double third = 1.0 / 3.0;
-  EXPECT_EQ(std::strtod(format_double(third).c_str(), nullptr), third);
+  EXPECT_EQ(std::strtod(wetdem::shortest(third).c_str(), nullptr), third);
   const double tiny = std::numeric_limits<double>::denorm_min();
-  EXPECT_EQ(std::strtod(format_double(tiny).c_str(), nullptr), tiny);
+  EXPECT_EQ(std::strtod(wetdem::shortest(tiny).c_str(), nullptr), tiny);
 }
 
 }  // namespace

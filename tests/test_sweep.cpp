@@ -19,23 +19,8 @@ namespace {
 /// A folder with a fast dynamics recipe (27 grains) and a sweep file.
 fs::path sweep_dir(const std::string& name, const std::string& sweep_body) {
   const fs::path d = test::fresh_dir(name);
-  std::string csv = "id,x,y,z,diameter\n";
-  int id = 0;
-  for (int a = 0; a < 3; ++a)
-    for (int b = 0; b < 3; ++b)
-      for (int c = 0; c < 3; ++c)
-        csv += std::to_string(id++) + "," + std::to_string(0.98 * a + 0.5) + "," + std::to_string(0.98 * b + 0.5) +
-               "," + std::to_string(0.98 * c + 0.5) + ",1\n";
-  test::write_text(d / "grains.csv", csv);
-  test::write_text(d / "recipe.json", R"({
-  "particles": {"file": "grains.csv", "density": 1.0},
-  "cell": {"L": [2.94, 2.94, 2.94]},
-  "contact_laws": [{"law": "linear", "K_N": 1000.0, "mu": 0.3}, {"law": "viscous", "zeta": 0.3}],
-  "time_step": {"dt": 1e-3},
-  "neighbour": {"skin_over_a": 0.1},
-  "output": {"vtk": false, "xyz": false},
-  "protocol": [{"protocol": "dynamics", "steps": 200, "every": 100}]
-})");
+  test::write_lattice_grains(d);
+  test::write_text(d / "recipe.json", test::lattice_recipe(R"({"protocol": "dynamics", "steps": 200, "every": 100})"));
   test::write_text(d / "sweep.json", sweep_body);
   return d;
 }

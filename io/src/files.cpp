@@ -9,31 +9,98 @@
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
+#include <system_error>
 
 namespace wetdem::io {
 
 namespace fs = std::filesystem;
 
-void write_file_atomic(const fs::path& path, const std::string& content) {
-  const fs::path tmp = path.string() + ".tmp";
-  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  if (fd < 0) throw std::runtime_error("cannot write " + tmp.string() + ": " + std::strerror(errno));
-  std::size_t done = 0;
-  while (done < content.size()) {
-    const ssize_t w = ::write(fd, content.data() + done, content.size() - done);
-    if (w < 0) {
-      if (errno == EINTR) continue;
-      const std::string why = std::strerror(errno);
-      ::close(fd);
-      throw std::runtime_error("cannot write " + tmp.string() + ": " + why);
-    }
-    done += static_cast<std::size_t>(w);
+namespace {
+
+constexpr std::size_t kWriteBufferSize = std::size_t{1} << 20;  // flush to the fd every 1 MiB
+
+std::string errno_text(int err) { return std::system_category().message(err); }
+
+std::string quoted(const std::filesystem::path& p) { return "'" + p.string() + "'"; }
+
+}  // namespace
+
+AtomicFileWriter::AtomicFileWriter(std::filesystem::path file)
+    : file_(std::move(file)), tmp_(file_) {
+  tmp_ += ".tmp";
+  fd_ = ::open(tmp_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd_ < 0) {
+    const int err = errno;
+    throw std::runtime_error("wetdem::io: cannot create " + quoted(tmp_) + " (to write " +
+                             quoted(file_) + "): " + errno_text(err));
   }
-  if (::fsync(fd) != 0 || ::close(fd) != 0)
-    throw std::runtime_error("cannot flush " + tmp.string() + ": " + std::strerror(errno));
+  buf_.reserve(kWriteBufferSize);
+}
+
+AtomicFileWriter::~AtomicFileWriter() {
+  if (fd_ >= 0) ::close(fd_);
+  if (!committed_) {
+    std::error_code ignored;
+    std::filesystem::remove(tmp_, ignored);
+  }
+}
+
+void AtomicFileWriter::fail(const char* what, int err) {
+  if (fd_ >= 0) ::close(fd_);
+  fd_ = -1;
+  std::error_code ignored;
+  std::filesystem::remove(tmp_, ignored);
+  throw std::runtime_error(std::string("wetdem::io: ") + what + " " + quoted(tmp_) + " (to write " +
+                           quoted(file_) + "): " + errno_text(err));
+}
+
+void AtomicFileWriter::flush_buffer() {
+  const char* p = buf_.data();
+  std::size_t left = buf_.size();
+  while (left > 0) {
+    const ssize_t done = ::write(fd_, p, left);
+    if (done < 0) {
+      if (errno == EINTR) continue;
+      fail("write failed on", errno);
+    }
+    p += done;
+    left -= static_cast<std::size_t>(done);
+  }
+  buf_.clear();
+}
+
+void AtomicFileWriter::write(std::string_view data) {
+  if (fd_ < 0) throw std::logic_error("wetdem::io: write after commit on " + quoted(file_));
+  buf_.append(data);
+  if (buf_.size() >= kWriteBufferSize) flush_buffer();
+}
+
+void AtomicFileWriter::commit() {
+  if (fd_ < 0) throw std::logic_error("wetdem::io: commit called twice on " + quoted(file_));
+  flush_buffer();
+  // Data must be on disk before the rename makes it visible under the final name.
+  if (::fsync(fd_) != 0 && errno != EINVAL) fail("fsync failed on", errno);
+  const int fd = fd_;
+  fd_ = -1;
+  if (::close(fd) != 0) {
+    const int err = errno;
+    fail("close failed on", err);
+  }
   std::error_code ec;
-  fs::rename(tmp, path, ec);
-  if (ec) throw std::runtime_error("cannot rename " + tmp.string() + " to " + path.string() + ": " + ec.message());
+  std::filesystem::rename(tmp_, file_, ec);
+  if (ec) {
+    std::error_code ignored;
+    std::filesystem::remove(tmp_, ignored);
+    throw std::runtime_error("wetdem::io: cannot rename " + quoted(tmp_) + " to " + quoted(file_) +
+                             ": " + ec.message());
+  }
+  committed_ = true;
+}
+
+void write_file_atomic(const std::filesystem::path& file, std::string_view content) {
+  AtomicFileWriter out(file);
+  out.write(content);
+  out.commit();
 }
 
 std::string read_file(const fs::path& path) {

@@ -1,6 +1,8 @@
 // Validation of recipe objects (see wetdem/io/json_check.hpp).
 #include "wetdem/io/json_check.hpp"
 
+#include "wetdem/format.hpp"
+
 #include <charconv>
 #include <sstream>
 
@@ -8,11 +10,7 @@ namespace wetdem::io {
 
 using nlohmann::json;
 
-std::string fmt(double x) {
-  char buf[64];
-  auto r = std::to_chars(buf, buf + sizeof buf, x);
-  return std::string(buf, r.ptr);
-}
+std::string fmt(double x) { return shortest(x); }
 
 namespace {
 

@@ -20,6 +20,7 @@
 #include <stdexcept>
 #include <system_error>
 
+#include "wetdem/io/files.hpp"
 #include "wetdem/io/snapshot.hpp"  // write_file_atomically
 
 extern char** environ;
@@ -382,7 +383,7 @@ bool plot_png(const PlotSpec& spec, const std::filesystem::path& png, std::strin
     for (const ResolvedSeries& r : series) drawable += r.rows > 0 ? 1 : 0;
     if (drawable == 0) throw std::runtime_error("no plottable rows in any series");
 
-    write_file_atomically(script, build_script(spec, series, png_abs.string(), script.string()));
+    write_file_atomic(script, build_script(spec, series, png_abs.string(), script.string()));
     const std::string problem = run_gnuplot(script.string(), png_abs);
     if (!problem.empty()) throw std::runtime_error(problem);
     set_why(why, "");

@@ -1,5 +1,5 @@
-// ParaView output (VTK XML UnstructuredGrid + .pvd collection) and the small utilities shared
-// by all wetdem::io writers (atomic file writing, number formatting, input validation).
+// ParaView output (VTK XML UnstructuredGrid + .pvd collection) and the validation of a
+// SnapshotView shared by the writers.
 #include <fcntl.h>
 #include <unistd.h>
 
@@ -12,107 +12,12 @@
 #include <stdexcept>
 #include <system_error>
 
+#include "wetdem/format.hpp"
+#include "wetdem/io/files.hpp"
 #include "wetdem/io/snapshot.hpp"
 
 namespace wetdem::io {
 
-// ============================================================================================
-// Shared utilities
-// ============================================================================================
-
-std::string format_double(double v) {
-  char buf[32];  // the longest shortest-form double, "-2.2250738585072014e-308", has 24 chars
-  const auto res = std::to_chars(buf, buf + sizeof buf, v);
-  return std::string(buf, res.ptr);
-}
-
-namespace {
-
-constexpr std::size_t kWriteBufferSize = std::size_t{1} << 20;  // flush to the fd every 1 MiB
-
-std::string errno_text(int err) { return std::system_category().message(err); }
-
-std::string quoted(const std::filesystem::path& p) { return "'" + p.string() + "'"; }
-
-}  // namespace
-
-AtomicFileWriter::AtomicFileWriter(std::filesystem::path file)
-    : file_(std::move(file)), tmp_(file_) {
-  tmp_ += ".tmp";
-  fd_ = ::open(tmp_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd_ < 0) {
-    const int err = errno;
-    throw std::runtime_error("wetdem::io: cannot create " + quoted(tmp_) + " (to write " +
-                             quoted(file_) + "): " + errno_text(err));
-  }
-  buf_.reserve(kWriteBufferSize);
-}
-
-AtomicFileWriter::~AtomicFileWriter() {
-  if (fd_ >= 0) ::close(fd_);
-  if (!committed_) {
-    std::error_code ignored;
-    std::filesystem::remove(tmp_, ignored);
-  }
-}
-
-void AtomicFileWriter::fail(const char* what, int err) {
-  if (fd_ >= 0) ::close(fd_);
-  fd_ = -1;
-  std::error_code ignored;
-  std::filesystem::remove(tmp_, ignored);
-  throw std::runtime_error(std::string("wetdem::io: ") + what + " " + quoted(tmp_) + " (to write " +
-                           quoted(file_) + "): " + errno_text(err));
-}
-
-void AtomicFileWriter::flush_buffer() {
-  const char* p = buf_.data();
-  std::size_t left = buf_.size();
-  while (left > 0) {
-    const ssize_t done = ::write(fd_, p, left);
-    if (done < 0) {
-      if (errno == EINTR) continue;
-      fail("write failed on", errno);
-    }
-    p += done;
-    left -= static_cast<std::size_t>(done);
-  }
-  buf_.clear();
-}
-
-void AtomicFileWriter::write(std::string_view data) {
-  if (fd_ < 0) throw std::logic_error("wetdem::io: write after commit on " + quoted(file_));
-  buf_.append(data);
-  if (buf_.size() >= kWriteBufferSize) flush_buffer();
-}
-
-void AtomicFileWriter::commit() {
-  if (fd_ < 0) throw std::logic_error("wetdem::io: commit called twice on " + quoted(file_));
-  flush_buffer();
-  // Data must be on disk before the rename makes it visible under the final name.
-  if (::fsync(fd_) != 0 && errno != EINVAL) fail("fsync failed on", errno);
-  const int fd = fd_;
-  fd_ = -1;
-  if (::close(fd) != 0) {
-    const int err = errno;
-    fail("close failed on", err);
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp_, file_, ec);
-  if (ec) {
-    std::error_code ignored;
-    std::filesystem::remove(tmp_, ignored);
-    throw std::runtime_error("wetdem::io: cannot rename " + quoted(tmp_) + " to " + quoted(file_) +
-                             ": " + ec.message());
-  }
-  committed_ = true;
-}
-
-void write_file_atomically(const std::filesystem::path& file, std::string_view content) {
-  AtomicFileWriter out(file);
-  out.write(content);
-  out.commit();
-}
 
 namespace {
 
@@ -131,7 +36,7 @@ void check_triple(const void* a, const void* b, const void* c, const char* name)
 void validate_snapshot(const SnapshotView& s) {
   for (int k = 0; k < 3; ++k)
     if (!(std::isfinite(s.L[k]) && s.L[k] > 0))
-      invalid("cell edge L[" + std::to_string(k) + "] = " + format_double(s.L[k]) +
+      invalid("cell edge L[" + std::to_string(k) + "] = " + shortest(s.L[k]) +
               " is not positive and finite");
   if (s.n > 0 && (!s.x || !s.y || !s.z || !s.radius))
     invalid("n > 0 but x, y, z or radius is null");
@@ -428,16 +333,9 @@ std::vector<PvdEntry> read_pvd(const std::filesystem::path& pvd) {
   std::vector<PvdEntry> entries;
   std::error_code ec;
   if (!std::filesystem::exists(pvd, ec)) return entries;
-  std::ifstream in(pvd, std::ios::binary);
-  if (!in.is_open()) {
-    const int err = errno;
-    throw std::runtime_error("wetdem::io: cannot read " + quoted(pvd) + ": " + errno_text(err));
-  }
-  std::ostringstream text;
-  text << in.rdbuf();
-  const std::string xml = text.str();
+  const std::string xml = read_file(pvd);
   if (xml.find("<Collection") == std::string::npos)
-    throw std::runtime_error("wetdem::io: " + quoted(pvd) +
+    throw std::runtime_error("wetdem::io: '" + pvd.string() + "'" +
                              " exists but is not a ParaView collection; not overwriting it");
   for (std::size_t pos = xml.find("<DataSet"); pos != std::string::npos;
        pos = xml.find("<DataSet", pos)) {
@@ -461,7 +359,7 @@ void write_pvd(const std::filesystem::path& pvd, const std::vector<PvdEntry>& en
            xml_escape(e.part) + "\" name=\"" + xml_escape(e.name) + "\" file=\"" +
            xml_escape(e.file) + "\"/>\n";
   xml += "  </Collection>\n</VTKFile>\n";
-  write_file_atomically(pvd, xml);
+  write_file_atomic(pvd, xml);
 }
 
 // Replaces the entry for the same file in place, or appends it.
@@ -504,7 +402,7 @@ void write_vtk_snapshot(const std::filesystem::path& dir, const std::string& ste
 
   const std::filesystem::path pvd = dir / (series + ".pvd");
   std::vector<PvdEntry> entries = read_pvd(pvd);
-  const std::string timestep = format_double(label_value);
+  const std::string timestep = shortest(label_value);
   upsert(entries, {timestep, "0", "grains", grains});
   upsert(entries, {timestep, "1", "contacts", contacts});
   write_pvd(pvd, entries);

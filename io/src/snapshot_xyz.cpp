@@ -4,16 +4,14 @@
 #include <functional>
 #include <stdexcept>
 
+#include "wetdem/format.hpp"
+#include "wetdem/io/files.hpp"
 #include "wetdem/io/snapshot.hpp"
 
 namespace wetdem::io {
 namespace {
 
-void append_double(std::string& out, double v) {
-  char buf[32];
-  const auto res = std::to_chars(buf, buf + sizeof buf, v);
-  out.append(buf, res.ptr);
-}
+void append_double(std::string& out, double v) { out += shortest(v); }
 
 template <class Int>
 void append_int(std::string& out, Int v) {
@@ -117,10 +115,10 @@ void append_info(std::string& line, const std::string& key, const std::string& v
 // Line 2 of the frame: cell, boundary conditions, column layout, time and the caller's info.
 std::string comment_line(const SnapshotView& s, const std::vector<Column>& cols,
                          const std::vector<std::pair<std::string, std::string>>& extra) {
-  std::string line = "Lattice=\"" + format_double(s.L[0]) + " 0 0 0 " + format_double(s.L[1]) +
-                     " 0 0 0 " + format_double(s.L[2]) + "\" Origin=\"0 0 0\" pbc=\"T T T\"";
+  std::string line = "Lattice=\"" + shortest(s.L[0]) + " 0 0 0 " + shortest(s.L[1]) +
+                     " 0 0 0 " + shortest(s.L[2]) + "\" Origin=\"0 0 0\" pbc=\"T T T\"";
   line += " Properties=" + properties_value(cols);
-  line += " Time=" + format_double(s.time);
+  line += " Time=" + shortest(s.time);
   line += " Step=" + std::to_string(s.step);
   for (std::size_t k = 0; k < extra.size(); ++k) {
     for (std::size_t j = 0; j < k; ++j)

@@ -42,4 +42,28 @@ std::string read_text(const std::filesystem::path& file) {
   return ss.str();
 }
 
+void write_lattice_grains(const std::filesystem::path& dir) {
+  std::string csv = "id,x,y,z,diameter\n";
+  int id = 0;
+  for (int a = 0; a < 3; ++a)
+    for (int b = 0; b < 3; ++b)
+      for (int c = 0; c < 3; ++c)
+        csv += std::to_string(id++) + "," + std::to_string(0.98 * a + 0.5) + "," + std::to_string(0.98 * b + 0.5) +
+               "," + std::to_string(0.98 * c + 0.5) + ",1\n";
+  write_text(dir / "grains.csv", csv);
+}
+
+std::string lattice_recipe(const std::string& protocol_json, double dt) {
+  return R"({
+  "title": "lattice test",
+  "particles": {"file": "grains.csv", "density": 1.0},
+  "cell": {"L": [2.94, 2.94, 2.94]},
+  "contact_laws": [{"law": "linear", "K_N": 1000.0, "mu": 0.3}, {"law": "viscous", "zeta": 0.3}],
+  "time_step": {"dt": )" + std::to_string(dt) + R"(},
+  "neighbour": {"skin_over_a": 0.1},
+  "output": {"vtk": false, "xyz": false},
+  "protocol": [)" + protocol_json + R"(]
+})";
+}
+
 }  // namespace wetdem::test

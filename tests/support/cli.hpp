@@ -18,4 +18,10 @@ std::filesystem::path fresh_dir(const std::string& name);
 void write_text(const std::filesystem::path& file, const std::string& text);
 std::string read_text(const std::filesystem::path& file);
 
+/// Writes DIR/grains.csv: 27 grains of diameter 1 on a cubic lattice of
+/// spacing 0.98 (every neighbour pair overlaps by 0.02) in a cell of edge 2.94.
+void write_lattice_grains(const std::filesystem::path& dir);
+/// A fast recipe on those grains: linear + viscous, `protocol` as given.
+std::string lattice_recipe(const std::string& protocol_json, double dt = 1e-3);
+
 }  // namespace wetdem::test

@@ -2,12 +2,39 @@
 #pragma once
 #include <filesystem>
 #include <string>
+#include <string_view>
 
 namespace wetdem::io {
 
-/// Writes `content` to `path` atomically: path.tmp is written and flushed to
-/// disk, then renamed over `path`.  Throws std::runtime_error naming the file.
-void write_file_atomic(const std::filesystem::path& path, const std::string& content);
+// Writes a file atomically: data goes (buffered) to "<file>.tmp"; commit() flushes, fsyncs,
+// closes and renames it to <file>. If the writer is destroyed without commit() (an exception
+// unwound the stack), the temporary file is removed and <file> is left untouched.
+class AtomicFileWriter {
+ public:
+  explicit AtomicFileWriter(std::filesystem::path file);  // opens <file>.tmp, throws on failure
+  ~AtomicFileWriter();
+  AtomicFileWriter(const AtomicFileWriter&) = delete;
+  AtomicFileWriter& operator=(const AtomicFileWriter&) = delete;
+
+  void write(std::string_view data);  // buffered; throws std::runtime_error on write failure
+  void commit();                      // throws std::runtime_error; at most once
+
+  const std::filesystem::path& path() const { return file_; }
+  const std::filesystem::path& temp_path() const { return tmp_; }
+
+ private:
+  void flush_buffer();
+  [[noreturn]] void fail(const char* what, int err);
+
+  std::filesystem::path file_, tmp_;
+  int fd_ = -1;
+  std::string buf_;
+  bool committed_ = false;
+};
+
+/// Writes `content` to `path` atomically with an AtomicFileWriter: a crash
+/// never leaves a truncated file under the final name.
+void write_file_atomic(const std::filesystem::path& path, std::string_view content);
 /// Reads a whole file; throws std::runtime_error naming the file.
 std::string read_file(const std::filesystem::path& path);
 /// Truncates `path` to `size` bytes (used when resuming).

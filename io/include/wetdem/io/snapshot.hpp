@@ -88,36 +88,4 @@ void write_xyz_snapshot(const std::filesystem::path& file, const SnapshotView& s
 // missing, partial vector, pair index >= n, cell edge not positive and finite).
 void validate_snapshot(const SnapshotView& s);
 
-// Shortest decimal text that parses back to exactly `v` (std::to_chars).
-std::string format_double(double v);
-
-// Writes a file atomically: data goes (buffered) to "<file>.tmp"; commit() flushes, fsyncs,
-// closes and renames it to <file>. If the writer is destroyed without commit() (an exception
-// unwound the stack), the temporary file is removed and <file> is left untouched.
-class AtomicFileWriter {
- public:
-  explicit AtomicFileWriter(std::filesystem::path file);  // opens <file>.tmp, throws on failure
-  ~AtomicFileWriter();
-  AtomicFileWriter(const AtomicFileWriter&) = delete;
-  AtomicFileWriter& operator=(const AtomicFileWriter&) = delete;
-
-  void write(std::string_view data);  // buffered; throws std::runtime_error on write failure
-  void commit();                      // throws std::runtime_error; at most once
-
-  const std::filesystem::path& path() const { return file_; }
-  const std::filesystem::path& temp_path() const { return tmp_; }
-
- private:
-  void flush_buffer();
-  [[noreturn]] void fail(const char* what, int err);
-
-  std::filesystem::path file_, tmp_;
-  int fd_ = -1;
-  std::string buf_;
-  bool committed_ = false;
-};
-
-// One-shot convenience wrapper around AtomicFileWriter.
-void write_file_atomically(const std::filesystem::path& file, std::string_view content);
-
 }  // namespace wetdem::io
