@@ -1,0 +1,32 @@
+#!/usr/bin/env bash
+# Every run behind docs/reproduction.md, with the exact commands.  Each step is
+# resumable: run this script again after an interruption and it continues
+# (`wetdem run --resume`, `wetdem sweep` skips finished variants).
+#
+#   scripts/reproduction/run_all.sh [RUNS_DIR] [JOBS]     (defaults: runs, 2)
+#
+# Then: scripts/reproduction/plot_all.sh RUNS_DIR docs/figures
+set -euo pipefail
+cd "$(dirname "$0")/../.."
+runs=${1:-runs}
+jobs=${2:-2}
+wetdem=build/bin/wetdem
+[ -x "$wetdem" ] || scripts/build.sh
+mkdir -p "$runs"
+
+run() {  # name recipe [--set ...]
+  local name=$1 recipe=$2; shift 2
+  if [ -f "$runs/$name/run.json" ]; then
+    grep -q "finished:" "$runs/$name/log.txt" 2>/dev/null && { echo "run_all: $name done"; return 0; }
+    "$wetdem" run --resume "$runs/$name" -q
+  else
+    "$wetdem" run "$recipe" --out "$runs/$name" -q "$@"
+  fi
+}
+
+# Sweeps first (many short runs, $jobs at a time), the long N = 4000 cycle last.
+for s in reference_seeds table1_phi0 table1_V0 table1_Vm rolling rolling_none finite_size; do
+  "$wetdem" sweep "recipes/sweeps/$s.json" --out "$runs/$s" -j "$jobs"
+done
+run reference_4000 recipes/reference.json --threads "$jobs"
+echo "run_all: done; now scripts/reproduction/plot_all.sh $runs docs/figures"
