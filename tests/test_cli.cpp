@@ -73,6 +73,32 @@ TEST(Cli, NonEmptyOutputFolderIsRefusedAndLeftIntact) {
   EXPECT_EQ(read_text(d / "out/precious.txt"), "do not touch");
 }
 
+TEST(Cli, OverwriteRemovesThePreviousRunAndResumeRefusesAForeignCheckpoint) {
+  const fs::path d = recipe_dir("cli_overwrite");
+  const std::string out = (d / "out").string();
+  auto r = wetdem_cli("run " + (d / "recipe.json").string() + " --out " + out + " -q");
+  ASSERT_EQ(r.status, 0) << r.output;
+  write_text(d / "out/notes.txt", "mine");
+  // Another recipe into the same folder: the old checkpoint and tables go, other files stay.
+  r = wetdem_cli("run " + (d / "recipe.json").string() + " --out " + out +
+                 " --overwrite -q --set /protocol/0/steps=100 --set /protocol/0/output=other.csv");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_FALSE(fs::exists(d / "out/dynamics.csv"));
+  EXPECT_TRUE(fs::exists(d / "out/other.csv"));
+  EXPECT_EQ(read_text(d / "out/notes.txt"), "mine");
+  // A checkpoint that belongs to another recipe is refused on resume.
+  fs::copy_file(d / "out/checkpoint.bin", d / "saved.bin");
+  r = wetdem_cli("run " + (d / "recipe.json").string() + " --out " + out + " --overwrite -q");
+  ASSERT_EQ(r.status, 0) << r.output;
+  fs::copy_file(d / "saved.bin", d / "out/checkpoint.bin", fs::copy_options::overwrite_existing);
+  r = wetdem_cli("run --resume " + out + " -q");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_HAS(r.output, "was written by another recipe");
+  r = wetdem_cli("run --resume " + out + " --out elsewhere");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_HAS(r.output, "give no RECIPE, --out");
+}
+
 TEST(Cli, BadRecipeExitsWithStatus2AndThePointer) {
   const fs::path d = recipe_dir("cli_bad");
   auto r = wetdem_cli("check " + (d / "recipe.json").string() + " --set /contact_laws/0/mu=-0.3");

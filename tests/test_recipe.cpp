@@ -175,6 +175,30 @@ TEST(Recipe, SetOverridesAreAppliedAndValidated) {
   EXPECT_HAS(error_of(base(), {"mu=3"}), "expected /json/pointer=value");
 }
 
+TEST(Recipe, NonFiniteOrMalformedNumbersInTheParticleFileAreRefused) {
+  const fs::path d = fixture_dir();
+  for (const char* bad : {"0,nan,1,1,1", "0,1,1,1,inf", "0,1,1,1,1junk", "0,1,1,1"}) {
+    std::ofstream(d / "bad_value.csv") << "id,x,y,z,diameter\n" << bad << "\n";
+    json j = base();
+    j["particles"]["file"] = "bad_value.csv";
+    io::Recipe r = parse(j);
+    System s;
+    EXPECT_THROW(io::build_system(r, s, 1), io::RecipeError) << bad;
+  }
+}
+
+TEST(Recipe, DegenerateOrHugeValuesAreRefusedWithTheirKey) {
+  json j = base();
+  j["particles"] = {{"count", 10}, {"diameter", {{"distribution", "lognormal"}, {"median", 1e-4}, {"sigma", 0.5},
+                                                  {"min", 1e-4}, {"max", 1e-4}}}};
+  j["protocol"] = json::array({{{"protocol", "dynamics"}, {"steps", 1}}});
+  EXPECT_HAS(error_of(j), "/particles/diameter/max: must be > min");
+  EXPECT_HAS(error_of(base(), {"/seed=1e30"}), "/seed: must be <= ");
+  EXPECT_HAS(error_of(base(), {"/seed=18446744073709551615"}), "/seed: must be <= ");
+  EXPECT_HAS(error_of(base(), {"/time_step=" + json({{"fraction", 0.9}, {"dt_max", 1e-3}}).dump()}),
+             "/time_step/fraction: must be <= 0.5");
+}
+
 TEST(Recipe, ParticleFileErrorsNameTheLine) {
   const fs::path d = fixture_dir();
   std::ofstream(d / "broken.csv") << "id,x,y,z,diameter\n0,1,1,1,1\n1,2,2,two,1\n";
@@ -186,6 +210,6 @@ TEST(Recipe, ParticleFileErrorsNameTheLine) {
     io::build_system(r, s, 1);
     FAIL();
   } catch (const io::RecipeError& e) {
-    EXPECT_HAS(std::string(e.what()), "broken.csv:3: not a number: 'two'");
+    EXPECT_HAS(std::string(e.what()), "broken.csv:3: not a finite number: 'two'");
   }
 }

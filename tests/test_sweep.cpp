@@ -47,6 +47,20 @@ TEST(Sweep, GridTimesSeedsExpandsToNamedVariants) {
   EXPECT_NE(std::find(o.begin(), o.end(), "/seed=4"), o.end());
 }
 
+TEST(Sweep, PointersEndingAlikeKeepTheirFullNameAsLabel) {
+  const fs::path d = sweep_dir("sweep_labels", R"({
+    "recipe": "recipe.json",
+    "grid": {"/contact_laws/0/mu": [0.2], "/contact_laws/1/zeta": [0.1, 0.2], "/protocol/0/every": [10]}
+  })");
+  test::write_text(d / "two_mu.json", R"({"recipe": "recipe.json",
+    "grid": {"/contact_laws/0/K_N": [900], "/particles/density": [1.0, 2.0], "/contact_laws/0/mu": [0.1]}})");
+  EXPECT_EQ(io::load_sweep(d / "sweep.json").labels, (std::vector<std::string>{"mu", "zeta", "every"}));
+  test::write_text(d / "clash.json", R"({"recipe": "recipe.json",
+    "grid": {"/contact_laws/0/mu": [0.1], "/protocol/0/mu": [1]}})");
+  // (the second pointer is not a valid key, so the sweep is refused — but its label is resolved first)
+  EXPECT_THROW(io::load_sweep(d / "clash.json"), io::RecipeError);
+}
+
 TEST(Sweep, ExplicitVariantsAndErrorsNamingTheVariant) {
   const fs::path d = sweep_dir("sweep_variants", R"({
     "recipe": "recipe.json",

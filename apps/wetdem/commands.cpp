@@ -79,14 +79,15 @@ int cmd_run(const std::vector<std::string>& args, const std::string& command_lin
   return guarded([&] {
     io::Run::Options o;
     o.threads = vm["threads"].as<int>();
-    if (o.threads < 1) throw io::RecipeError("", "--threads must be >= 1");
+    if (o.threads < 1 || o.threads > 1024) throw io::RecipeError("", "--threads must be between 1 and 1024");
     o.overwrite = vm.count("overwrite") > 0;
     o.quiet = vm.count("quiet") > 0;
     o.command = command_line;
     std::unique_ptr<io::Run> run;
     if (vm.count("resume")) {
-      if (vm.count("recipe") || !sets.empty())
-        throw io::RecipeError("", "--resume takes the recipe from DIR/run.json: give no RECIPE and no --set");
+      if (vm.count("recipe") || !sets.empty() || vm.count("out") || vm.count("overwrite"))
+        throw io::RecipeError("", "--resume DIR takes the recipe and the folder from DIR/run.json: give no RECIPE, "
+                                  "--out, --set or --overwrite");
       run = io::Run::resume(vm["resume"].as<std::string>(), o);
     } else {
       if (!vm.count("recipe")) throw io::RecipeError("", "no recipe given (wetdem run RECIPE --out DIR)");

@@ -14,6 +14,7 @@
 #include <fstream>
 #include <iostream>
 #include <map>
+#include <sstream>
 
 #include "commands.hpp"
 #include "wetdem/io/files.hpp"
@@ -90,11 +91,12 @@ int cmd_sweep(const std::vector<std::string>& args) {
       "out,o", po::value<std::string>(), "output folder (a new one, or the folder of the sweep to resume)")(
       "jobs,j", po::value<int>()->default_value(1), "variants run at the same time")(
       "threads", po::value<int>()->default_value(1), "threads of each run")(
-      "dry-run", "list the variants and their overrides, run nothing")("help,h", "this help");
+      "dry-run", "list the variants and their overrides, run nothing")(
+      "retry-failed", "start failed variants afresh (their folders are removed)")("help,h", "this help");
   po::positional_options_description pos;
   pos.add("sweep", 1);
   po::variables_map vm;
-  const char* usage = "usage: wetdem sweep SWEEP.json --out DIR [-j K] [--threads T] [--dry-run]";
+  const char* usage = "usage: wetdem sweep SWEEP.json --out DIR [-j K] [--threads T] [--dry-run] [--retry-failed]";
   try {
     po::store(po::command_line_parser(args).options(opts).positional(pos).run(), vm);
     po::notify(vm);
@@ -130,13 +132,14 @@ int cmd_sweep(const std::vector<std::string>& args) {
   const fs::path dir = vm["out"].as<std::string>();
   // The folder is new, or holds this very sweep (resume).
   nlohmann::json record = {{"sweep_file", s.file.string()}, {"recipe", s.recipe.string()}, {"table", s.table}};
-  for (const auto& v : s.variants) record["variants"][v.name] = v.overrides;
+  for (const auto& v : s.variants) record["variants"][v.name] = {{"set", v.overrides}, {"recipe", v.identity}};
   const std::string record_text = record.dump(2) + "\n";
   std::error_code ec;
   if (fs::exists(dir / "sweep.json")) {
     if (io::read_file(dir / "sweep.json") != record_text) {
       std::cerr << "wetdem: " << dir.string()
-                << " holds another sweep (its sweep.json differs): choose another --out\n";
+                << " holds another sweep, or the base recipe changed since (its sweep.json differs): choose another "
+                   "--out\n";
       return 2;
     }
     std::cerr << "sweep: resuming " << dir.string() << "\n";
@@ -150,11 +153,27 @@ int cmd_sweep(const std::vector<std::string>& args) {
   std::map<std::string, std::string> status;
   std::map<std::string, double> wall;
   std::vector<const io::SweepVariant*> queue;
+  std::map<std::string, std::string> previous;  // status.csv of the last invocation
+  if (fs::exists(dir / "status.csv")) {
+    std::stringstream in(io::read_file(dir / "status.csv"));
+    std::string line;
+    std::getline(in, line);
+    while (std::getline(in, line)) {
+      const auto q = line.rfind("\",");
+      if (line.size() > 2 && line[0] == '"' && q != std::string::npos)
+        previous[line.substr(1, q - 1)] = line.substr(q + 2, line.find(',', q + 2) - q - 2);
+    }
+  }
   for (const auto& v : s.variants) {
-    if (fs::exists(dir / v.name / "DONE"))
+    if (fs::exists(dir / v.name / "DONE")) {
       status[v.name] = "done";
-    else
-      queue.push_back(&v);
+      continue;
+    }
+    if (vm.count("retry-failed") && previous[v.name].rfind("failed", 0) == 0) {
+      std::cerr << "sweep: retrying " << v.name << " from the start\n";
+      fs::remove_all(dir / v.name, ec);
+    }
+    queue.push_back(&v);
   }
   std::cerr << "sweep: " << s.variants.size() << " variants, " << s.variants.size() - queue.size()
             << " already done, running " << jobs << " at a time\n";

@@ -51,15 +51,19 @@ void read_particles_csv(const fs::path& file, double density, const std::array<d
     std::stringstream ss(line);
     std::string c;
     while (std::getline(ss, c, ',')) {
+      while (!c.empty() && (c.back() == '\r' || c.back() == ' ')) c.pop_back();
       char* end = nullptr;
       const double v = std::strtod(c.c_str(), &end);
-      if (end == c.c_str())
-        throw RecipeError("/particles/file", file.string() + ":" + std::to_string(lineno) + ": not a number: '" + c + "'");
+      while (end && *end == ' ') ++end;
+      if (end == c.c_str() || *end != '\0' || !std::isfinite(v))
+        throw RecipeError("/particles/file", file.string() + ":" + std::to_string(lineno) +
+                                                 ": not a finite number: '" + c + "'");
       row.push_back(v);
     }
-    if (row.size() < cols.size())
+    if (row.size() != cols.size())
       throw RecipeError("/particles/file", file.string() + ":" + std::to_string(lineno) + ": expected " +
-                                               std::to_string(cols.size()) + " columns");
+                                               std::to_string(cols.size()) + " columns, got " +
+                                               std::to_string(row.size()));
     const double d = row[cd];
     if (!(d > 0))
       throw RecipeError("/particles/file", file.string() + ":" + std::to_string(lineno) + ": diameter must be > 0");
@@ -75,10 +79,11 @@ void read_particles_csv(const fs::path& file, double density, const std::array<d
 double draw_diameter(const DiameterSpec& d, Rng& rng) {
   if (d.distribution == "mono") return d.value;
   if (d.distribution == "uniform") return d.min + (d.max - d.min) * rng.uniform();
-  for (;;) {  // lognormal, clipped to [min, max] by rejection
+  for (int tries = 0; tries < 1000000; ++tries) {  // lognormal, clipped to [min, max] by rejection
     const double x = d.median * std::exp(d.sigma * rng.normal());
     if (x >= d.min && x <= d.max) return x;
   }
+  throw RecipeError("/particles/diameter", "the lognormal distribution has (almost) no weight in [min, max]");
 }
 
 }  // namespace

@@ -97,6 +97,7 @@ void save_system(CheckpointWriter& w, const System& s) {
                               c.strain_rate[0], c.strain_rate[1], c.strain_rate[2],
                               c.mass, c.viscosity, c.max_strain_rate};
   w.put("cell/values", cell);
+
   std::vector<std::uint8_t> ctrl = {std::uint8_t(c.control[0]), std::uint8_t(c.control[1]), std::uint8_t(c.control[2])};
   w.put("cell/control", ctrl);
   const ContactStore& k = s.contacts;
@@ -131,6 +132,12 @@ void load_system(const CheckpointReader& r, System& s) {
   each_particle_column(
       [&](const char* n, const std::vector<double>& v) { r.get(std::string("particles/") + n, mut(v)); }, s.particles);
   r.get("particles/id", s.particles.id);
+  {  // every column has one value per grain, and the grains are the recipe's
+    const std::size_t n = s.particles.id.size();
+    bool ok = n > 0;
+    each_particle_column([&](const char*, const std::vector<double>& v) { ok = ok && v.size() == n; }, s.particles);
+    if (!ok) throw std::runtime_error("checkpoint: inconsistent particle columns");
+  }
   std::vector<double> cell;
   r.get("cell/values", cell);
   if (cell.size() != 15) throw std::runtime_error("checkpoint: bad cell section");
@@ -163,6 +170,10 @@ void load_system(const CheckpointReader& r, System& s) {
   r.get("contacts/shy", k.shy);
   r.get("contacts/shz", k.shz);
   r.get("contacts/state", k.state);
+  const std::size_t n_grains = s.particles.size();
+  for (std::size_t p = 0; p < k.size(); ++p)
+    if (k.i[p] >= n_grains || k.j[p] >= n_grains || k.i[p] >= k.j[p])
+      throw std::runtime_error("checkpoint: contact " + std::to_string(p) + " refers to grains outside the system");
   each_pair_result([&](const char* n, const std::vector<double>& v) { r.get(std::string("contacts/") + n, mut(v)); },
                    k);
   for (std::size_t col = 0; col < k.n_columns(); ++col) r.get("contacts/history/" + k.names[col], k.history[col]);

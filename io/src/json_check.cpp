@@ -72,7 +72,13 @@ long long Section::integer(const std::string& key, long long def, long long lo, 
   const json& v = j_[key];
   if (!v.is_number_integer() && !(v.is_number_float() && std::floor(v.get<double>()) == v.get<double>()))
     throw RecipeError(at(key), "must be an integer, got " + (v.is_number() ? fmt(v.get<double>()) : type_name(v)));
-  const long long x = v.is_number_integer() ? v.get<long long>() : static_cast<long long>(v.get<double>());
+  const double as_double = v.get<double>();  // range first: a cast of a huge value is undefined
+  if (v.is_number_unsigned() ? v.get<unsigned long long>() > static_cast<unsigned long long>(hi)
+                             : as_double > static_cast<double>(hi))
+    throw RecipeError(at(key), "must be <= " + std::to_string(hi) + ", got " + v.dump());
+  if (!v.is_number_unsigned() && as_double < static_cast<double>(lo))
+    throw RecipeError(at(key), "must be >= " + std::to_string(lo) + ", got " + v.dump());
+  const long long x = v.is_number_integer() ? v.get<long long>() : static_cast<long long>(as_double);
   if (x < lo) throw RecipeError(at(key), "must be >= " + std::to_string(lo) + ", got " + std::to_string(x));
   if (x > hi) throw RecipeError(at(key), "must be <= " + std::to_string(hi) + ", got " + std::to_string(x));
   j_[key] = x;

@@ -92,6 +92,8 @@ void parse_particles(Section s, Recipe& r) {
       P.diameter.sigma = ds.real("sigma", NAN, 0.0, 2.0, "1");
       P.diameter.min = ds.real("min", 0.2 * P.diameter.median, 0.0, P.diameter.median, "m", true);
       P.diameter.max = ds.real("max", 5.0 * P.diameter.median, P.diameter.median, kUnbounded, "m");
+      if (!(P.diameter.max > P.diameter.min))
+        throw RecipeError(ds.at("max"), "must be > min for a lognormal distribution (use a number for equal grains)");
     }
     ds.done();
   }
@@ -221,7 +223,11 @@ Recipe parse_recipe(json j, const fs::path& base_dir, const std::vector<std::str
     r.time_step.dt = t.optional_real("dt", 0.0, kUnbounded, "s", true);
     if (std::isnan(r.time_step.dt)) {
       r.time_step.dt = 0.0;
-      r.time_step.fraction = t.real("fraction", 0.1, 0.0, 1.0, "1", true);
+      // Velocity Verlet with the near-critical normal dashpot (ζ = 0.98, at
+      // half-step velocities) is stable for ω dt < 2(sqrt(1+ζ²) − ζ) ≈ 0.84,
+      // and a tangential spring with rotations is ~1.7× faster than the
+      // normal mode: fraction ≤ 0.5 keeps every composition stable.
+      r.time_step.fraction = t.real("fraction", 0.1, 0.0, 0.5, "1", true);
       r.time_step.dt_max = t.real("dt_max", NAN, 0.0, kUnbounded, "s", true);
     } else {
       if (t.has("fraction") || t.has("dt_max"))

@@ -1,7 +1,12 @@
 // The run driver (see wetdem/io/run.hpp).
 #include "wetdem/io/run.hpp"
 
+#include <fcntl.h>
 #include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+#include <functional>
 
 #include <atomic>
 #include <csignal>
@@ -26,26 +31,49 @@ namespace {
 std::atomic<int> g_stop_signal{0};
 extern "C" void on_stop_signal(int sig) { g_stop_signal = sig; }
 
-/// An append-only CSV table.
+/// An append-only CSV table, written with O_APPEND and flushed to disk
+/// before every checkpoint (so that the recorded size is on disk too).
 class CsvTable final : public TableOutput {
  public:
   CsvTable(fs::path path, const std::vector<std::string>& header, bool append) : path_(std::move(path)) {
-    out_.open(path_, append ? std::ios::app : std::ios::trunc);
-    if (!out_) throw std::runtime_error("cannot write " + path_.string());
+    fd_ = ::open(path_.c_str(), O_WRONLY | O_CREAT | O_APPEND | (append ? 0 : O_TRUNC), 0644);
+    if (fd_ < 0) throw std::runtime_error("cannot write " + path_.string() + ": " + std::strerror(errno));
     if (!append) write_row(header);
   }
+  ~CsvTable() override {
+    if (fd_ >= 0) ::close(fd_);
+  }
+  CsvTable(const CsvTable&) = delete;
+  CsvTable& operator=(const CsvTable&) = delete;
   void write_row(const std::vector<std::string>& cells) override {
-    for (std::size_t k = 0; k < cells.size(); ++k) out_ << (k ? "," : "") << cells[k];
-    out_ << '\n';
-    out_.flush();
-    if (!out_) throw std::runtime_error("cannot write " + path_.string());
+    std::string line;
+    for (std::size_t k = 0; k < cells.size(); ++k) (line += k ? "," : "") += cells[k];
+    line += '\n';
+    std::size_t done = 0;
+    while (done < line.size()) {
+      const ssize_t w = ::write(fd_, line.data() + done, line.size() - done);
+      if (w < 0 && errno == EINTR) continue;
+      if (w < 0) throw std::runtime_error("cannot write " + path_.string() + ": " + std::strerror(errno));
+      done += static_cast<std::size_t>(w);
+    }
+  }
+  /// Flushes to disk; returns the size of the file.
+  std::uintmax_t sync() {
+    if (::fdatasync(fd_) != 0) throw std::runtime_error("cannot flush " + path_.string() + ": " + std::strerror(errno));
+    return fs::file_size(path_);
   }
   const fs::path& path() const override { return path_; }
 
  private:
   fs::path path_;
-  std::ofstream out_;
+  int fd_ = -1;
 };
+
+/// A table name is a plain file name inside the output folder.
+void check_table_name(const std::string& name) {
+  if (name.empty() || name.find('/') != std::string::npos || name == "." || name == ".." || name[0] == '.')
+    throw RecipeError("", "output table name '" + name + "' must be a plain file name inside the output folder");
+}
 
 std::string now_iso() {
   std::time_t t = std::time(nullptr);
@@ -61,24 +89,66 @@ const char* kCheckpoint = "checkpoint.bin";
 Run::Run(Recipe recipe, Options opt) : Run(std::move(recipe), std::move(opt), false) {}
 
 Run::Run(Recipe recipe, Options opt, bool resuming) : recipe_(std::move(recipe)), opt_(std::move(opt)), dir_(opt_.out) {
+  // Everything that can be refused is checked before the folder is touched.
+  build_system(recipe_, system_, opt_.threads);
+  scales_ = make_scales(recipe_, system_);
+  for (std::size_t k = 0; k < recipe_.protocol_objects.size(); ++k) {
+    try {
+      recipe_.protocol_objects[k]->validate(scales_);
+    } catch (const ParamError& e) {
+      throw RecipeError(recipe_.protocols[k].pointer + (e.key().empty() ? "" : "/" + e.key()), e.what());
+    }
+  }
+  integrator_.reset(recipe_.integrator.info.descriptor->create_integrator(recipe_.integrator.params));
+  stage_state_.assign(recipe_.protocols.size(), json());
   std::error_code ec;
   if (!resuming) {
     if (fs::exists(dir_, ec) && !fs::is_directory(dir_, ec))
       throw RecipeError("", "--out " + dir_.string() + " exists and is not a folder");
-    if (fs::is_directory(dir_, ec) && !fs::is_empty(dir_, ec) && !opt_.overwrite)
-      throw RecipeError("", "output folder " + dir_.string() +
-                                " is not empty: wetdem does not overwrite results it did not write. Choose another "
-                                "--out, resume it with --resume, or pass --overwrite");
+    if (fs::is_directory(dir_, ec) && !fs::is_empty(dir_, ec)) {
+      if (!opt_.overwrite)
+        throw RecipeError("", "output folder " + dir_.string() +
+                                  " is not empty: wetdem does not overwrite results it did not write. Choose another "
+                                  "--out, resume it with --resume, or pass --overwrite");
+      remove_previous_run();
+    }
     fs::create_directories(dir_, ec);
     if (ec) throw std::runtime_error("cannot create " + dir_.string() + ": " + ec.message());
   }
   log_.open(dir_ / "log.txt", std::ios::app);
-  build_system(recipe_, system_, opt_.threads);
-  scales_ = make_scales(recipe_, system_);
-  integrator_.reset(recipe_.integrator.info.descriptor->create_integrator(recipe_.integrator.params));
-  stage_state_.assign(recipe_.protocols.size(), json());
   last_checkpoint_ = last_progress_ = std::chrono::steady_clock::now();
   if (!resuming) write_run_json();
+}
+
+void Run::remove_previous_run() {
+  // --overwrite: what a previous wetdem run wrote here goes (its checkpoint
+  // must never be resumed with another recipe); other files stay.
+  std::vector<std::string> names = {"run.json", "log.txt", "checkpoint.bin", "checkpoint.bin.tmp", "aggregation.csv",
+                                    "curve.csv", "dynamics.csv", "e_vs_logPstar.png", "e_vs_logPstar.gp",
+                                    "z_vs_logPstar.png", "z_vs_logPstar.gp", "states"};
+  std::error_code ec;
+  if (fs::exists(dir_ / "run.json", ec)) {
+    try {  // the tables its protocols named
+      const json old = json::parse(read_file(dir_ / "run.json"));
+      for (const auto& p : old.value("protocol", json::array()))
+        if (p.contains("output") && p["output"].is_string()) names.push_back(p["output"].get<std::string>());
+    } catch (const std::exception&) {
+    }
+  }
+  for (const auto& n : names) {
+    if (n.empty() || n.find('/') != std::string::npos || n[0] == '.') continue;
+    fs::remove_all(dir_ / n, ec);
+  }
+}
+
+std::string Run::recipe_identity() const {
+  json j = recipe_.resolved;
+  j.erase("wetdem");
+  std::uint64_t h = 1469598103934665603ULL;  // FNV-1a of the canonical dump
+  for (unsigned char c : j.dump()) h = (h ^ c) * 1099511628211ULL;
+  char buf[20];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
+  return buf;
 }
 
 Run::~Run() = default;
@@ -133,6 +203,7 @@ std::uint64_t Run::seed() const { return derive_seed(recipe_.seed, "stage" + std
 
 TableOutput& Run::table(const std::string& name, const std::vector<std::string>& header) {
   if (auto it = tables_.find(name); it != tables_.end()) return *it->second;
+  check_table_name(name);
   const bool append = resumed_sizes_.count(name) > 0;
   auto t = std::make_unique<CsvTable>(dir_ / name, header, append);
   return *tables_.emplace(name, std::move(t)).first->second;
@@ -171,7 +242,10 @@ void Run::checkpoint_point(bool force) {
 void Run::write_checkpoint() {
   CheckpointWriter w;
   json tables = json::object();
-  for (const auto& [name, t] : tables_) tables[name] = fs::file_size(t->path());
+  for (const auto& [name, t] : tables_) tables[name] = static_cast<CsvTable&>(*t).sync();
+  json modules = json::array();
+  for (const auto& u : recipe_.laws) modules.push_back({u.name, u.info.descriptor->version});
+  for (const auto& u : recipe_.protocols) modules.push_back({u.name, u.info.descriptor->version});
   json stages = json::array();
   for (std::size_t k = 0; k < recipe_.protocol_objects.size(); ++k)
     stages.push_back(k == stage_ ? recipe_.protocol_objects[k]->save_state() : json());
@@ -181,6 +255,8 @@ void Run::write_checkpoint() {
                       {"stage_state", stages},
                       {"integrator", integrator_->save_state()},
                       {"tables", tables},
+                      {"recipe", recipe_identity()},
+                      {"modules", modules},
                       {"written", now_iso()}});
   save_system(w, system_);
   w.commit(dir_ / kCheckpoint);
@@ -195,6 +271,9 @@ void Run::load_checkpoint() {
   }
   CheckpointReader r(f);
   const json meta = r.get_json("meta");
+  if (meta.value("recipe", std::string()) != recipe_identity())
+    throw RecipeError("", f.string() + " was written by another recipe than " + (dir_ / "run.json").string() +
+                              ": it cannot be resumed with it (was the folder reused with --overwrite?)");
   load_system(r, system_);
   stage_ = meta.at("stage").get<std::size_t>();
   const json& st = meta.at("stage_state");
@@ -202,6 +281,12 @@ void Run::load_checkpoint() {
   integrator_->load_state(meta.at("integrator"));
   for (auto it = meta.at("tables").begin(); it != meta.at("tables").end(); ++it) {
     const std::uintmax_t size = it.value().get<std::uintmax_t>();
+    check_table_name(it.key());
+    std::error_code ec;
+    const std::uintmax_t now = fs::file_size(dir_ / it.key(), ec);
+    if (ec || now < size)
+      throw std::runtime_error("cannot resume: " + (dir_ / it.key()).string() + " is shorter than at the checkpoint (" +
+                               std::to_string(ec ? 0 : now) + " < " + std::to_string(size) + " bytes)");
     truncate_file(dir_ / it.key(), size);
     resumed_sizes_[it.key()] = size;
   }

@@ -1,7 +1,9 @@
 // Sweep expansion and result gathering (see wetdem/io/sweep.hpp).
 #include "wetdem/io/sweep.hpp"
 
+#include <cstdio>
 #include <fstream>
+#include <map>
 #include <sstream>
 
 #include "wetdem/io/files.hpp"
@@ -22,6 +24,24 @@ std::string label_of(const std::string& pointer) {
 }
 
 std::string value_text(const json& v) { return v.is_string() ? v.get<std::string>() : v.dump(); }
+
+/// A CSV cell: quoted when it holds a comma or a quote.
+std::string csv_cell(const std::string& x) {
+  if (x.find_first_of(",\"") == std::string::npos) return x;
+  std::string q = "\"";
+  for (char c : x) q += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return q + "\"";
+}
+
+std::string identity_of(const json& resolved) {
+  json j = resolved;
+  j.erase("wetdem");
+  std::uint64_t h = 1469598103934665603ULL;
+  for (unsigned char c : j.dump()) h = (h ^ c) * 1099511628211ULL;
+  char buf[20];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
+  return buf;
+}
 
 /// A folder-safe rendering of a variant name.
 std::string safe(std::string s) {
@@ -87,11 +107,13 @@ Sweep load_sweep(const fs::path& file) {
   // cartesian grid
   if (json* g = top.raw("grid")) {
     if (!g->is_object() || g->empty()) throw RecipeError("/grid", "must be an object {\"/pointer\": [values...]}");
+    std::map<std::string, int> ends;  // how many pointers end with each token
+    for (auto it = g->begin(); it != g->end(); ++it) ++ends[label_of(it.key())];
     for (auto it = g->begin(); it != g->end(); ++it) {
       const std::string ptr = "/grid/" + it.key();
       if (!it.value().is_array() || it.value().empty()) throw RecipeError(ptr, "must be a non-empty array of values");
       if (it.key().empty() || it.key()[0] != '/') throw RecipeError(ptr, "keys are JSON pointers into the recipe");
-      const std::string label = label_of(it.key());
+      const std::string label = ends[label_of(it.key())] > 1 ? it.key() : label_of(it.key());
       s.labels.push_back(label);
       std::vector<SweepVariant> next;
       for (const auto& v : base)
@@ -134,7 +156,7 @@ Sweep load_sweep(const fs::path& file) {
     for (const auto& o : s.variants)
       if (o.name == v.name) throw RecipeError("", "two variants are both named '" + v.name + "'");
     try {
-      load_recipe(s.recipe, v.overrides);
+      v.identity = identity_of(load_recipe(s.recipe, v.overrides).resolved);
     } catch (const RecipeError& e) {
       throw RecipeError(e.pointer(), std::string("variant '") + v.name + "': " + e.what());
     }
@@ -155,13 +177,12 @@ std::size_t gather_results(const Sweep& s, const fs::path& dir, const fs::path& 
     if (!std::getline(in, line)) continue;
     if (!header_written) {
       csv << "variant";
-      for (const auto& l : s.labels) csv << "," << l;
+      for (const auto& l : s.labels) csv << "," << csv_cell(l);
       csv << "," << line << "\n";
       header_written = true;
     }
-    std::string prefix = v.name;
-    if (prefix.find(',') != std::string::npos) prefix = "\"" + prefix + "\"";
-    for (const auto& l : s.labels) prefix += "," + (v.values.contains(l) ? value_text(v.values[l]) : "");
+    std::string prefix = csv_cell(v.name);
+    for (const auto& l : s.labels) prefix += "," + csv_cell(v.values.contains(l) ? value_text(v.values[l]) : "");
     while (std::getline(in, line))
       if (!line.empty()) csv << prefix << "," << line << "\n";
     ++gathered;

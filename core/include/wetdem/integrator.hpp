@@ -5,6 +5,11 @@
 // step of System::dt.  Velocity Verlet is built in ("velocity_verlet");
 // others (a Gear predictor–corrector, a FIRE quench) are modules of kind
 // "integrator" and need nothing else from the kernel.
+//
+// Grain indices are not stable: compute_forces() may renumber the grains for
+// cache locality (System::sort_interval).  Per-grain state of an integrator
+// (e.g. Gear's higher derivatives) must therefore live in Particles columns
+// or be keyed by Particles::id, never by index across a force evaluation.
 #pragma once
 #include <nlohmann/json.hpp>
 

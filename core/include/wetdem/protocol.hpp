@@ -82,6 +82,9 @@ class Protocol {
   virtual ~Protocol() = default;
   /// True for preparations that create the grains' positions (and the cell).
   virtual bool creates_configuration() const { return false; }
+  /// Checks, before anything runs, that the stage can work with these scales
+  /// (e.g. P* needs F0); throws ParamError naming the parameter.
+  virtual void validate(const Scales& /*scales*/) const {}
   /// Runs (or continues) the stage.  Throws SimulationError on failure.
   virtual void run(RunContext& ctx) = 0;
   virtual nlohmann::json save_state() const { return nlohmann::json::object(); }

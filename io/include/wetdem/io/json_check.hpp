@@ -23,7 +23,7 @@ namespace wetdem::io {
 class RecipeError : public std::invalid_argument {
  public:
   RecipeError(std::string pointer, const std::string& reason)
-      : std::invalid_argument((pointer.empty() ? std::string("/") : pointer) + ": " + reason),
+      : std::invalid_argument(pointer.empty() ? reason : pointer + ": " + reason),
         pointer_(std::move(pointer)) {}
   const std::string& pointer() const { return pointer_; }
 

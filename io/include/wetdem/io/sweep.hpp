@@ -11,7 +11,9 @@
 //   }
 // "grid" and "variants" may be combined (each listed variant × the grid).
 // Every variant gets a name ("V0_over_V_star=0.4082,seed=2") and its own
-// run folder DIR/<name>; its overrides are ordinary --set assignments.
+// run folder DIR/<name>; its overrides are ordinary --set assignments.  A
+// varying value is labelled by the last token of its pointer ("mu"), or by the
+// whole pointer when two pointers end alike.
 #pragma once
 #include <filesystem>
 #include <string>
@@ -25,6 +27,7 @@ struct SweepVariant {
   std::string name;                     ///< folder name, unique
   std::vector<std::string> overrides;   ///< "/pointer=value" assignments, in order
   nlohmann::json values;                ///< {"label": value} of what varies (for results.csv)
+  std::string identity;                 ///< hash of the variant's resolved recipe
 };
 
 struct Sweep {
