@@ -18,6 +18,7 @@
 #include <cstring>
 #include <map>
 #include <memory>
+#include <new>
 #include <string>
 #include <vector>
 
@@ -27,18 +28,38 @@ namespace {
 
 using namespace wetdem;
 
-constexpr std::size_t kBatch = 128;  // the kernel's chunk size
+constexpr std::size_t kBatch = kMaxBatch;  // the kernel's chunk size
+
+/// Allocator giving the alignment the batch contract promises (kBatchAlign);
+/// batches start every kBatch elements, so each of them is aligned too.
+template <class T>
+struct Aligned {
+  using value_type = T;
+  Aligned() = default;
+  template <class U>
+  Aligned(const Aligned<U>&) {}
+  T* allocate(std::size_t n) {
+    return static_cast<T*>(::operator new(n * sizeof(T), std::align_val_t(kBatchAlign)));
+  }
+  void deallocate(T* p, std::size_t) { ::operator delete(p, std::align_val_t(kBatchAlign)); }
+  friend bool operator==(const Aligned&, const Aligned&) { return true; }
+  friend bool operator!=(const Aligned&, const Aligned&) { return false; }
+};
+template <class T>
+using AVec = std::vector<T, Aligned<T>>;
 
 /// All pairs within reach, in SoA arrays, cut into batches of kBatch.
 struct Frozen {
   std::size_t n = 0, touching = 0, sliding = 0;
-  std::vector<std::uint32_t> pair, i, j;
-  std::vector<double> nx, ny, nz, r, h, Rstar, mstar, dvx, dvy, dvz, vcx, vcy, vcz, wrx, wry, wrz, wmx, wmy, wmz;
-  std::vector<double> fn_elastic, kn, fn, ftx, fty, ftz, mx, my, mz;
-  std::vector<std::uint8_t> flags;
-  // history: per law name, its columns (indexed by store pair), copied from the run
-  std::map<std::string, std::vector<std::vector<double>>> hist;
-  std::map<std::string, std::vector<double*>> hist_ptr;
+  AVec<std::uint32_t> pair, i, j;
+  AVec<double> nx, ny, nz, r, h, Rstar, mstar, dvx, dvy, dvz, vcx, vcy, vcz, wrx, wry, wrz, wmx, wmy, wmz;
+  AVec<double> fn_elastic, kn, fn, ftx, fty, ftz, mx, my, mz;
+  AVec<std::uint64_t> flags;
+  // history: per law name, its columns (indexed like the arrays above), copied
+  // from the run's store; per law and batch, the pointers a batch carries
+  // (contact_batch.hpp: batch-local columns, hist[c][k])
+  std::map<std::string, std::vector<AVec<double>>> hist;
+  std::map<std::string, std::vector<std::vector<double*>>> hist_ptr;
   std::vector<ContactBatch> batches;
   double dt = 0;
 };
@@ -91,19 +112,26 @@ std::unique_ptr<Frozen> freeze(const bench::Composition& laws) {
     f->wmx.push_back(0.5 * (P.wx[a] + P.wx[b]));
     f->wmy.push_back(0.5 * (P.wy[a] + P.wy[b]));
     f->wmz.push_back(0.5 * (P.wz[a] + P.wz[b]));
-    f->flags.push_back(static_cast<std::uint8_t>(kInRange | (h > 0.0 ? kTouching : 0)));
+    f->flags.push_back(kInRange | (h > 0.0 ? kTouching : 0));
     f->touching += h > 0.0;
     f->sliding += (C.state[p] & kSliding) != 0;
   }
   f->n = f->pair.size();
   for (auto* v : {&f->fn_elastic, &f->kn, &f->fn, &f->ftx, &f->fty, &f->ftz, &f->mx, &f->my, &f->mz})
     v->assign(f->n, 0.0);
-  // history of each law, copied from the store (columns "<law>.<name>")
+  // history of each law, gathered from the store (columns "<law>.<name>")
   for (const LawSlot& slot : s.laws()) {
     auto& cols = f->hist[slot.name];
-    for (std::size_t c : slot.columns) cols.push_back(C.history[c]);
+    for (std::size_t c : slot.columns) {
+      AVec<double> col(f->n);
+      for (std::size_t k = 0; k < f->n; ++k) col[k] = C.history[c][f->pair[k]];
+      cols.push_back(std::move(col));
+    }
     auto& ptr = f->hist_ptr[slot.name];
-    for (auto& col : cols) ptr.push_back(col.data());
+    for (std::size_t k0 = 0; k0 < f->n; k0 += kBatch) {
+      ptr.emplace_back();
+      for (auto& col : cols) ptr.back().push_back(col.data() + k0);
+    }
   }
   f->dt = 1e-9 * s.dt;
   for (std::size_t k0 = 0; k0 < f->n; k0 += kBatch) {
@@ -160,27 +188,30 @@ std::vector<Slot> make(const bench::Composition& c) {
 void run(benchmark::State& state, Frozen& f, const bench::Composition& composition,
          const std::vector<std::string>& timed) {
   const std::vector<Slot> all = make(composition);
-  std::vector<std::pair<const ContactLaw*, double* const*>> calls;
+  std::vector<std::pair<const ContactLaw*, const std::vector<std::vector<double*>>*>> calls;
   bool started = false;
   for (const Slot& s : all) {
     const bool t = std::find(timed.begin(), timed.end(), s.name) != timed.end();
     started = started || t;
-    double* const* h = f.hist_ptr[s.name].data();
+    auto& h = f.hist_ptr[s.name];
+    if (h.empty()) h.resize(f.batches.size());  // a law without history
     if (t) {
-      calls.push_back({s.law.get(), h});
+      calls.push_back({s.law.get(), &h});
     } else if (!started) {  // prerequisites: once
-      for (ContactBatch& b : f.batches) {
-        b.hist = h;
-        s.law->compute(b);
+      for (std::size_t q = 0; q < f.batches.size(); ++q) {
+        f.batches[q].hist = h[q].data();
+        s.law->compute(f.batches[q]);
       }
     }
   }
   for (auto _ : state) {
-    for (ContactBatch& b : f.batches)
+    for (std::size_t q = 0; q < f.batches.size(); ++q) {
+      ContactBatch& b = f.batches[q];
       for (const auto& [law, h] : calls) {
-        b.hist = h;
+        b.hist = (*h)[q].data();
         law->compute(b);
       }
+    }
     benchmark::ClobberMemory();
   }
   state.counters["pairs"] = static_cast<double>(f.n);

@@ -3,10 +3,26 @@
 # Builds the shared library wetdem_<kind>_<name>.so that `wetdem` loads at run
 # time by name.  Used in-tree (contactlaws/, protocols/) and by out-of-tree
 # modules after find_package(wetdem) (see examples/custom_law).
+#
+# Modules are compiled with WETDEM_SIMD_OPTIONS, which the kernel's hot loops
+# (core/src/system.cpp, neighbour.cpp, velocity_verlet.cpp) use too:
+#   -fopenmp-simd        honour `#pragma omp simd` (no OpenMP run time needed);
+#   -fno-math-errno      sqrt need not set errno, so it can be vectorised;
+#   -fno-trapping-math   selects and guarded divisions may be if-converted.
+# None of them changes a floating-point result (no reassociation, no
+# flush-to-zero, signed zeros and NaNs kept); they let a branch-free law loop
+# vectorise (wetdem/contact_batch.hpp).
+if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang|IntelLLVM")
+  set(WETDEM_SIMD_OPTIONS -fopenmp-simd -fno-math-errno -fno-trapping-math -mtune-ctrl=^use_gather_2parts,^use_gather_4parts,^use_gather)
+else()
+  set(WETDEM_SIMD_OPTIONS "")
+endif()
+
 function(wetdem_add_module kind name)
   cmake_parse_arguments(ARG "" "" "SOURCES;LIBRARIES" ${ARGN})
   set(target wetdem_${kind}_${name})
   add_library(${target} MODULE ${ARG_SOURCES})
+  target_compile_options(${target} PRIVATE ${WETDEM_SIMD_OPTIONS})
   if(TARGET wetdem::core)
     target_link_libraries(${target} PRIVATE wetdem::core ${ARG_LIBRARIES})
   else()

@@ -47,24 +47,30 @@ class CapillaryMaugis final : public ContactLaw {
     return std::nullopt;
   }
 
+  // Branch-free simd loop (contact_batch.hpp).
   void compute(const ContactBatch& b) const override {
-    double* bridge = b.hist[0];
-    for (std::size_t k = 0; k < b.n; ++k) {
-      const std::uint32_t p = b.pair[k];
-      const double h = b.h[k];
-      if (h >= 0.0) {
-        bridge[p] = 1.0;  // touching: a meniscus forms (or is kept)
-      } else if (bridge[p] == 0.0) {
-        continue;  // apart and never touched since the last rupture: no meniscus
-      } else if (-h >= D_r_) {
-        bridge[p] = 0.0;  // rupture
-        continue;
-      }
-      const double a = 4.0 * b.Rstar[k];
-      const double F0 = M_PI * a * gcos_;
-      const double c = 4.0 * V_m_ / (M_PI * a);
-      b.fn[k] -= laws::maugis_attraction(F0, c, -h);
-      if (!(h > 0.0)) b.flags[k] |= kDistant;
+    const std::size_t n = b.n;
+    const double D_r = D_r_, V_m = V_m_, gcos = gcos_;
+    const double* __restrict hh = b.h;
+    const double* __restrict Rstar = b.Rstar;
+    double* __restrict bridge = b.hist[0];
+    double* __restrict fn = b.fn;
+    std::uint64_t* __restrict flags = b.flags;
+#pragma omp simd
+    for (std::size_t k = 0; k < n; ++k) {
+      const double h = hh[k];
+      const double br = bridge[k];
+      const bool touch = h >= 0.0;          // touching: a meniscus forms (or is kept)
+      const bool rupture = -h >= D_r;       // (when apart)
+      // apart and never touched since the last rupture: no meniscus
+      const bool acts = touch | ((br != 0.0) & !rupture);
+      bridge[k] = touch ? 1.0 : rupture ? 0.0 : br;
+      const double a = 4.0 * Rstar[k];
+      const double F0 = M_PI * a * gcos;
+      const double c = 4.0 * V_m / (M_PI * a);
+      const double f = laws::maugis_attraction(F0, c, -h);
+      fn[k] = acts ? fn[k] - f : fn[k];
+      flags[k] |= (acts & !(h > 0.0)) ? kDistant : 0;
     }
   }
 

@@ -31,14 +31,22 @@ class Hertz final : public ContactLaw {
     return std::nullopt;
   }
 
+  // Branch-free simd loop (contact_batch.hpp).
   void compute(const ContactBatch& b) const override {
-    for (std::size_t k = 0; k < b.n; ++k) {
-      const double h = b.h[k];
-      if (!(h > 0.0)) continue;  // open: the kernel has zeroed fn_elastic and kn
-      const laws::HertzForce f = laws::hertz_force(estar_, b.Rstar[k], h);
-      b.fn_elastic[k] = f.fn;
-      b.kn[k] = f.kn;
-      b.fn[k] += f.fn;
+    const std::size_t n = b.n;
+    const double estar = estar_;
+    const double* __restrict h = b.h;
+    const double* __restrict Rstar = b.Rstar;
+    double* __restrict fe = b.fn_elastic;
+    double* __restrict kn = b.kn;
+    double* __restrict fn = b.fn;
+#pragma omp simd
+    for (std::size_t k = 0; k < n; ++k) {
+      const bool touch = h[k] > 0.0;  // open: the kernel has zeroed fn_elastic and kn
+      const laws::HertzForce f = laws::hertz_force(estar, Rstar[k], touch ? h[k] : 0.0);
+      fe[k] = touch ? f.fn : fe[k];
+      kn[k] = touch ? f.kn : kn[k];
+      fn[k] = touch ? fn[k] + f.fn : fn[k];
     }
   }
 

@@ -36,32 +36,49 @@ class Linear final : public ContactLaw {
     return std::nullopt;
   }
 
+  // One branch-free simd loop (contact_batch.hpp).
   void compute(const ContactBatch& b) const override {
-    double* hx = b.hist[0];
-    double* hy = b.hist[1];
-    double* hz = b.hist[2];
-    for (std::size_t k = 0; k < b.n; ++k) {
-      const std::uint32_t p = b.pair[k];
-      const double h = b.h[k];
-      if (h <= 0.0) {  // open: no elastic force, the tangential spring is released
-        hx[p] = hy[p] = hz[p] = 0.0;
-        continue;
-      }
-      const double fe = kn_ * h;
-      b.fn_elastic[k] = fe;
-      b.kn[k] = kn_;
-      b.fn[k] += fe;
-      laws::TangentialState f{hx[p], hy[p], hz[p]};
-      const double wn = b.wmx[k] * b.nx[k] + b.wmy[k] * b.ny[k] + b.wmz[k] * b.nz[k];
-      laws::turn_with_pair(f, b.nx[k], b.ny[k], b.nz[k], wn, b.dt);
-      if (laws::increment_and_slide(f, b.nx[k], b.ny[k], b.nz[k], b.vcx[k], b.vcy[k], b.vcz[k], kt_, b.dt, mu_, fe))
-        b.flags[k] |= kSliding;
-      hx[p] = f.fx;
-      hy[p] = f.fy;
-      hz[p] = f.fz;
-      b.ftx[k] += f.fx;
-      b.fty[k] += f.fy;
-      b.ftz[k] += f.fz;
+    const std::size_t n = b.n;
+    const double dt = b.dt, kN = kn_, kT = kt_, mu = mu_;
+    const double* __restrict hh = b.h;
+    const double* __restrict nx = b.nx;
+    const double* __restrict ny = b.ny;
+    const double* __restrict nz = b.nz;
+    const double* __restrict wmx = b.wmx;
+    const double* __restrict wmy = b.wmy;
+    const double* __restrict wmz = b.wmz;
+    const double* __restrict vcx = b.vcx;
+    const double* __restrict vcy = b.vcy;
+    const double* __restrict vcz = b.vcz;
+    double* __restrict hx = b.hist[0];
+    double* __restrict hy = b.hist[1];
+    double* __restrict hz = b.hist[2];
+    double* __restrict fe_out = b.fn_elastic;
+    double* __restrict kn = b.kn;
+    double* __restrict fn = b.fn;
+    double* __restrict ftx = b.ftx;
+    double* __restrict fty = b.fty;
+    double* __restrict ftz = b.ftz;
+    std::uint64_t* __restrict flags = b.flags;
+#pragma omp simd
+    for (std::size_t k = 0; k < n; ++k) {
+      const double h = hh[k];
+      const bool touch = !(h <= 0.0);  // open: no elastic force, the tangential spring is released
+      const double fe = kN * h;
+      fe_out[k] = touch ? fe : fe_out[k];
+      kn[k] = touch ? kN : kn[k];
+      fn[k] = touch ? fn[k] + fe : fn[k];
+      laws::TangentialState f{hx[k], hy[k], hz[k]};
+      const double wn = wmx[k] * nx[k] + wmy[k] * ny[k] + wmz[k] * nz[k];
+      laws::turn_with_pair(f, nx[k], ny[k], nz[k], wn, dt);
+      const bool slide = laws::increment_and_slide(f, nx[k], ny[k], nz[k], vcx[k], vcy[k], vcz[k], kT, dt, mu, fe);
+      hx[k] = touch ? f.fx : 0.0;
+      hy[k] = touch ? f.fy : 0.0;
+      hz[k] = touch ? f.fz : 0.0;
+      ftx[k] = touch ? ftx[k] + f.fx : ftx[k];
+      fty[k] = touch ? fty[k] + f.fy : fty[k];
+      ftz[k] = touch ? ftz[k] + f.fz : ftz[k];
+      flags[k] |= (touch & slide) ? kSliding : 0;
     }
   }
 

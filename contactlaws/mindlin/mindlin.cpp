@@ -38,38 +38,53 @@ class Mindlin final : public ContactLaw {
     return {{"ft_x", "N", true}, {"ft_y", "N", true}, {"ft_z", "N", true}, {"kt", "N/m", false}};
   }
 
+  // One branch-free simd loop (contact_batch.hpp): every pair is computed and
+  // the open ones (h <= 0) are then released by selects.
   void compute(const ContactBatch& b) const override {
-    double* hx = b.hist[0];
-    double* hy = b.hist[1];
-    double* hz = b.hist[2];
-    double* hk = b.hist[3];
-    for (std::size_t k = 0; k < b.n; ++k) {
-      const std::uint32_t p = b.pair[k];
-      if (!(b.h[k] > 0.0)) {  // open: the tangential spring is released
-        hx[p] = hy[p] = hz[p] = hk[p] = 0.0;
-        continue;
-      }
-      const double kt = ratio_ * b.kn[k];
-      laws::TangentialState f{hx[p], hy[p], hz[p]};
-      const double kt_old = hk[p];
-      if (kt < kt_old) {  // unloading: F_T ← F_T K_T,new/K_T,old
-        const double s = kt / kt_old;
-        f.fx *= s;
-        f.fy *= s;
-        f.fz *= s;
-      }
-      const double wn = b.wmx[k] * b.nx[k] + b.wmy[k] * b.ny[k] + b.wmz[k] * b.nz[k];
-      laws::turn_with_pair(f, b.nx[k], b.ny[k], b.nz[k], wn, b.dt);
-      if (laws::increment_and_slide(f, b.nx[k], b.ny[k], b.nz[k], b.vcx[k], b.vcy[k], b.vcz[k], kt, b.dt, mu_,
-                                    b.fn_elastic[k]))
-        b.flags[k] |= kSliding;
-      hx[p] = f.fx;
-      hy[p] = f.fy;
-      hz[p] = f.fz;
-      hk[p] = kt;
-      b.ftx[k] += f.fx;
-      b.fty[k] += f.fy;
-      b.ftz[k] += f.fz;
+    const std::size_t n = b.n;
+    const double dt = b.dt, ratio = ratio_, mu = mu_;
+    const double* __restrict h = b.h;
+    const double* __restrict nx = b.nx;
+    const double* __restrict ny = b.ny;
+    const double* __restrict nz = b.nz;
+    const double* __restrict kn = b.kn;
+    const double* __restrict fe = b.fn_elastic;
+    const double* __restrict wmx = b.wmx;
+    const double* __restrict wmy = b.wmy;
+    const double* __restrict wmz = b.wmz;
+    const double* __restrict vcx = b.vcx;
+    const double* __restrict vcy = b.vcy;
+    const double* __restrict vcz = b.vcz;
+    double* __restrict hx = b.hist[0];
+    double* __restrict hy = b.hist[1];
+    double* __restrict hz = b.hist[2];
+    double* __restrict hk = b.hist[3];
+    double* __restrict ftx = b.ftx;
+    double* __restrict fty = b.fty;
+    double* __restrict ftz = b.ftz;
+    std::uint64_t* __restrict flags = b.flags;
+#pragma omp simd
+    for (std::size_t k = 0; k < n; ++k) {
+      const bool touch = h[k] > 0.0;  // open: the tangential spring is released
+      const double kt = ratio * kn[k];
+      laws::TangentialState f{hx[k], hy[k], hz[k]};
+      const double kt_old = hk[k];
+      const bool unload = kt < kt_old;  // unloading: F_T ← F_T K_T,new/K_T,old
+      const double s = kt / kt_old;
+      f.fx = unload ? f.fx * s : f.fx;
+      f.fy = unload ? f.fy * s : f.fy;
+      f.fz = unload ? f.fz * s : f.fz;
+      const double wn = wmx[k] * nx[k] + wmy[k] * ny[k] + wmz[k] * nz[k];
+      laws::turn_with_pair(f, nx[k], ny[k], nz[k], wn, dt);
+      const bool slide = laws::increment_and_slide(f, nx[k], ny[k], nz[k], vcx[k], vcy[k], vcz[k], kt, dt, mu, fe[k]);
+      hx[k] = touch ? f.fx : 0.0;
+      hy[k] = touch ? f.fy : 0.0;
+      hz[k] = touch ? f.fz : 0.0;
+      hk[k] = touch ? kt : 0.0;
+      ftx[k] = touch ? ftx[k] + f.fx : ftx[k];
+      fty[k] = touch ? fty[k] + f.fy : fty[k];
+      ftz[k] = touch ? ftz[k] + f.fz : ftz[k];
+      flags[k] |= (touch & slide) ? kSliding : 0;
     }
   }
 

@@ -43,59 +43,66 @@ class RollingPivoting final : public ContactLaw {
     return {{"mr_x", "N*m", true}, {"mr_y", "N*m", true}, {"mr_z", "N*m", true}, {"mp", "N*m", false}};
   }
 
+  // One branch-free simd loop (contact_batch.hpp).
   void compute(const ContactBatch& b) const override {
-    double* hx = b.hist[0];
-    double* hy = b.hist[1];
-    double* hz = b.hist[2];
-    double* hp = b.hist[3];
-    const double dt = b.dt;
-    for (std::size_t k = 0; k < b.n; ++k) {
-      const std::uint32_t p = b.pair[k];
-      if (!(b.h[k] > 0.0)) {  // open: both springs are released
-        hx[p] = hy[p] = hz[p] = hp[p] = 0.0;
-        continue;
-      }
-      const double nx = b.nx[k], ny = b.ny[k], nz = b.nz[k];
-      const double fe = b.fn_elastic[k] > 0.0 ? b.fn_elastic[k] : 0.0;
-      bool capped = false;
+    const std::size_t n = b.n;
+    const double dt = b.dt, kr = kr_, kp = kp_, mur = mur_, mup = mup_;
+    const double* __restrict h = b.h;
+    const double* __restrict bnx = b.nx;
+    const double* __restrict bny = b.ny;
+    const double* __restrict bnz = b.nz;
+    const double* __restrict fel = b.fn_elastic;
+    const double* __restrict wmx = b.wmx;
+    const double* __restrict wmy = b.wmy;
+    const double* __restrict wmz = b.wmz;
+    const double* __restrict wrx = b.wrx;
+    const double* __restrict wry = b.wry;
+    const double* __restrict wrz = b.wrz;
+    double* __restrict hx = b.hist[0];
+    double* __restrict hy = b.hist[1];
+    double* __restrict hz = b.hist[2];
+    double* __restrict hp = b.hist[3];
+    double* __restrict mx = b.mx;
+    double* __restrict my = b.my;
+    double* __restrict mz = b.mz;
+    std::uint64_t* __restrict flags = b.flags;
+#pragma omp simd
+    for (std::size_t k = 0; k < n; ++k) {
+      const bool touch = h[k] > 0.0;  // open: both springs are released
+      const double nx = bnx[k], ny = bny[k], nz = bnz[k];
+      const double fe = fel[k] > 0.0 ? fel[k] : 0.0;
 
       // rolling: carried with the pair, incremented, capped
-      laws::TangentialState g{hx[p], hy[p], hz[p]};
-      const double wn = b.wmx[k] * nx + b.wmy[k] * ny + b.wmz[k] * nz;
+      laws::TangentialState g{hx[k], hy[k], hz[k]};
+      const double wn = wmx[k] * nx + wmy[k] * ny + wmz[k] * nz;
       laws::turn_with_pair(g, nx, ny, nz, wn, dt);
-      const double wrn = b.wrx[k] * nx + b.wry[k] * ny + b.wrz[k] * nz;
-      g.fx -= kr_ * dt * (b.wrx[k] - wrn * nx);
-      g.fy -= kr_ * dt * (b.wry[k] - wrn * ny);
-      g.fz -= kr_ * dt * (b.wrz[k] - wrn * nz);
-      const double rlim = mur_ * fe;
+      const double wrn = wrx[k] * nx + wry[k] * ny + wrz[k] * nz;
+      g.fx -= kr * dt * (wrx[k] - wrn * nx);
+      g.fy -= kr * dt * (wry[k] - wrn * ny);
+      g.fz -= kr * dt * (wrz[k] - wrn * nz);
+      const double rlim = mur * fe;
       const double g2 = g.fx * g.fx + g.fy * g.fy + g.fz * g.fz;
-      if (g2 > rlim * rlim) {
-        const double s = rlim / std::sqrt(g2);
-        g.fx *= s;
-        g.fy *= s;
-        g.fz *= s;
-        capped = true;
-      }
+      const bool rcap = g2 > rlim * rlim;
+      const double s = rlim / std::sqrt(g2);
+      g.fx = rcap ? g.fx * s : g.fx;
+      g.fy = rcap ? g.fy * s : g.fy;
+      g.fz = rcap ? g.fz * s : g.fz;
 
       // pivoting: a scalar along n
-      double mp = hp[p] - kp_ * dt * wrn;
-      const double plim = mup_ * fe;
-      if (mp > plim) {
-        mp = plim;
-        capped = true;
-      } else if (mp < -plim) {
-        mp = -plim;
-        capped = true;
-      }
+      double mp = hp[k] - kp * dt * wrn;
+      const double plim = mup * fe;
+      const bool pcap_hi = mp > plim, pcap_lo = !pcap_hi & (mp < -plim);
+      mp = pcap_hi ? plim : pcap_lo ? -plim : mp;
+      const bool capped = rcap | pcap_hi | pcap_lo;
 
-      hx[p] = g.fx;
-      hy[p] = g.fy;
-      hz[p] = g.fz;
-      hp[p] = mp;
-      b.mx[k] += g.fx + mp * nx;
-      b.my[k] += g.fy + mp * ny;
-      b.mz[k] += g.fz + mp * nz;
-      if (capped) b.flags[k] |= kRolling;
+      hx[k] = touch ? g.fx : 0.0;
+      hy[k] = touch ? g.fy : 0.0;
+      hz[k] = touch ? g.fz : 0.0;
+      hp[k] = touch ? mp : 0.0;
+      mx[k] = touch ? mx[k] + (g.fx + mp * nx) : mx[k];
+      my[k] = touch ? my[k] + (g.fy + mp * ny) : my[k];
+      mz[k] = touch ? mz[k] + (g.fz + mp * nz) : mz[k];
+      flags[k] |= (touch & capped) ? kRolling : 0;
     }
   }
 

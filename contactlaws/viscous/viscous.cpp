@@ -39,20 +39,49 @@ class Viscous final : public ContactLaw {
   unsigned roles() const override { return kRoleDamping; }
   unsigned needs() const override { return kQuantityKn | kQuantityFnElastic; }
 
+  // Branch-free simd loops (contact_batch.hpp); the rolling part, off by
+  // default, in a loop of its own.
   void compute(const ContactBatch& b) const override {
-    for (std::size_t k = 0; k < b.n; ++k) {
-      if (!(b.h[k] > 0.0)) continue;
+    const std::size_t n = b.n;
+    const double zeta = zeta_;
+    const bool clamp = clamp_;
+    const double* __restrict h = b.h;
+    const double* __restrict nx = b.nx;
+    const double* __restrict ny = b.ny;
+    const double* __restrict nz = b.nz;
+    const double* __restrict dvx = b.dvx;
+    const double* __restrict dvy = b.dvy;
+    const double* __restrict dvz = b.dvz;
+    const double* __restrict mstar = b.mstar;
+    const double* __restrict kn = b.kn;
+    const double* __restrict fe = b.fn_elastic;
+    double* __restrict fn = b.fn;
+#pragma omp simd
+    for (std::size_t k = 0; k < n; ++k) {
+      const bool touch = h[k] > 0.0;
       // dh/dt = −(v_j − v_i)·n
-      const double hdot = -(b.dvx[k] * b.nx[k] + b.dvy[k] * b.ny[k] + b.dvz[k] * b.nz[k]);
-      const double alpha = 2.0 * zeta_ * std::sqrt(b.mstar[k] * b.kn[k]);
+      const double hdot = -(dvx[k] * nx[k] + dvy[k] * ny[k] + dvz[k] * nz[k]);
+      const double alpha = 2.0 * zeta * std::sqrt(mstar[k] * kn[k]);
       double fv = alpha * hdot;
-      if (clamp_ && b.fn_elastic[k] + fv < 0.0) fv = -b.fn_elastic[k];
-      b.fn[k] += fv;
-      if (zeta_roll_ > 0.0) {
-        const double aR = 2.0 * zeta_roll_ * std::sqrt(b.mstar[k] * b.kn[k]) * b.Rstar[k] * b.Rstar[k];
-        b.mx[k] -= aR * b.wrx[k];
-        b.my[k] -= aR * b.wry[k];
-        b.mz[k] -= aR * b.wrz[k];
+      fv = clamp & (fe[k] + fv < 0.0) ? -fe[k] : fv;
+      fn[k] = touch ? fn[k] + fv : fn[k];
+    }
+    if (zeta_roll_ > 0.0) {
+      const double zr = zeta_roll_;
+      const double* __restrict Rstar = b.Rstar;
+      const double* __restrict wrx = b.wrx;
+      const double* __restrict wry = b.wry;
+      const double* __restrict wrz = b.wrz;
+      double* __restrict mx = b.mx;
+      double* __restrict my = b.my;
+      double* __restrict mz = b.mz;
+#pragma omp simd
+      for (std::size_t k = 0; k < n; ++k) {
+        const bool touch = h[k] > 0.0;
+        const double aR = 2.0 * zr * std::sqrt(mstar[k] * kn[k]) * Rstar[k] * Rstar[k];
+        mx[k] = touch ? mx[k] - aR * wrx[k] : mx[k];
+        my[k] = touch ? my[k] - aR * wry[k] : my[k];
+        mz[k] = touch ? mz[k] - aR * wrz[k] : mz[k];
       }
     }
   }

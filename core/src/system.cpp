@@ -5,6 +5,15 @@
 #include <cmath>
 #include <sstream>
 
+#if defined(__AVX512F__) && defined(__AVX512VL__) && defined(__AVX512DQ__)
+#include <immintrin.h>
+#define WETDEM_AVX512 1
+#if defined(__GNUC__) && !defined(__clang__) && __GNUC__ < 13
+// GCC 12 warns about _mm512_undefined_pd() inside its own intrinsics (PR 105593).
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
+#endif
+
 #ifdef _OPENMP
 #include <omp.h>
 #endif
@@ -12,20 +21,544 @@
 namespace wetdem {
 
 /// Pairs of the store per chunk.  Chunk boundaries are fixed (independent of
-/// the thread count), which makes the virial reduction deterministic.
+/// the thread count), which makes the chunk reductions deterministic.
 static constexpr std::size_t kChunk = 128;
+static_assert(kChunk <= kMaxBatch, "a chunk must fit in one batch");
 
-struct System::Scratch {
-  alignas(64) std::uint32_t pair[kChunk], i[kChunk], j[kChunk];
-  alignas(64) double nx[kChunk], ny[kChunk], nz[kChunk], r[kChunk], h[kChunk], Rstar[kChunk], mstar[kChunk];
-  alignas(64) double li[kChunk], lj[kChunk];
+// Each phase of the force loop is a function of its own (kept out of line, so
+// that a profile shows where the time goes and the compiler keeps each loop
+// small).
+#if defined(__GNUC__)
+#define WETDEM_PHASE __attribute__((noinline))
+#else
+#define WETDEM_PHASE
+#endif
+
+namespace {
+
+/// Raw pointers and constants of one force evaluation (set once per call of
+/// compute_forces; the phases read them through a const reference).
+struct Kernel {
+  // grains
+  const double *sx, *sy, *sz, *rad, *mass, *vx, *vy, *vz, *wx, *wy, *wz;
+  // store: identity, state, history, results
+  const std::uint32_t *ci, *cj;
+  const std::int8_t *shx, *shy, *shz;
+  std::uint8_t* state;
+  double* const* hist;
+  std::size_t ncol, npairs;
+  double *Cfx, *Cfy, *Cfz, *Cfn, *Ctix, *Ctiy, *Ctiz, *Ctjx, *Ctjy, *Ctjz;
+  // cell and step
+  double L0, L1, L2, e0, e1, e2, range, dt;
+};
+
+/// One batch-local history column (contact_batch.hpp: hist[c][k]).
+struct alignas(kBatchAlign) HistColumn {
+  double v[kChunk];
+};
+
+/// Per-thread buffers: one chunk, then one batch.  The batch arrays written
+/// by the compaction have 8 spare entries (it stores whole vectors).
+constexpr std::size_t kPad = kChunk + 8;
+struct ChunkScratch {
+  // -- the chunk, by position q in it (reach test) --
+  alignas(64) double qdx[kChunk], qdy[kChunk], qdz[kChunk], qr2[kChunk], qRa[kChunk], qRb[kChunk];
+  alignas(64) std::uint64_t qin[kChunk];  // chunk pair q is within reach (0 or 1)
+  // -- the batch (contact_batch.hpp); Ra, Rb: radii of i and j --
+  alignas(64) std::uint32_t pair[kPad], i[kPad], j[kPad];
+  alignas(64) double nx[kPad], ny[kPad], nz[kPad], r[kPad], Ra[kPad], Rb[kPad];
+  alignas(64) double h[kChunk], Rstar[kChunk], mstar[kChunk];
+  alignas(64) double li[kChunk], lj[kChunk], rmin[kChunk];
   alignas(64) double dvx[kChunk], dvy[kChunk], dvz[kChunk], vcx[kChunk], vcy[kChunk], vcz[kChunk];
   alignas(64) double wrx[kChunk], wry[kChunk], wrz[kChunk], wmx[kChunk], wmy[kChunk], wmz[kChunk];
   alignas(64) double fn_elastic[kChunk], kn[kChunk], fn[kChunk], ftx[kChunk], fty[kChunk], ftz[kChunk];
   alignas(64) double mx[kChunk], my[kChunk], mz[kChunk];
-  alignas(64) std::uint8_t flags[kChunk];
+  alignas(64) std::uint64_t flags[kChunk];
+  // -- pair results --
+  alignas(64) double Fx[kChunk], Fy[kChunk], Fz[kChunk], tix[kChunk], tiy[kChunk], tiz[kChunk];
+  alignas(64) double tjx[kChunk], tjy[kChunk], tjz[kChunk], bx[kChunk], by[kChunk], bz[kChunk], ov[kChunk];
+  // -- batch-local history: column c of the store is hist[c]; law l sees law_hist[l] --
+  std::vector<HistColumn> hist;
+  std::vector<std::vector<double*>> law_hist;
   ContactBatch batch;
+};
 
+/// 1a. Branch vector and reach test of every pair of the chunk.
+[[maybe_unused]] WETDEM_PHASE void reach_test(const Kernel& K, ChunkScratch& s, std::size_t p0, std::size_t m) {
+  const double L0 = K.L0, L1 = K.L1, L2 = K.L2, range = K.range;
+  const double* __restrict sx = K.sx;
+  const double* __restrict sy = K.sy;
+  const double* __restrict sz = K.sz;
+  const double* __restrict rad = K.rad;
+  const std::uint32_t* __restrict ci = K.ci + p0;
+  const std::uint32_t* __restrict cj = K.cj + p0;
+  const std::int8_t* __restrict shx = K.shx + p0;
+  const std::int8_t* __restrict shy = K.shy + p0;
+  const std::int8_t* __restrict shz = K.shz + p0;
+  double* __restrict qdx = s.qdx;
+  double* __restrict qdy = s.qdy;
+  double* __restrict qdz = s.qdz;
+  double* __restrict qr2 = s.qr2;
+  double* __restrict qRa = s.qRa;
+  double* __restrict qRb = s.qRb;
+  std::uint64_t* __restrict qin = s.qin;
+#pragma omp simd
+  for (std::size_t q = 0; q < m; ++q) {
+    const std::uint32_t a = ci[q], b = cj[q];
+    const double dx = L0 * (sx[b] + shx[q] - sx[a]);
+    const double dy = L1 * (sy[b] + shy[q] - sy[a]);
+    const double dz = L2 * (sz[b] + shz[q] - sz[a]);
+    const double r2 = dx * dx + dy * dy + dz * dz;
+    const double Ra = rad[a], Rb = rad[b];
+    const double reach = Ra + Rb + range;
+    qdx[q] = dx;
+    qdy[q] = dy;
+    qdz[q] = dz;
+    qr2[q] = r2;
+    qRa[q] = Ra;
+    qRb[q] = Rb;
+    qin[q] = r2 < reach * reach;
+  }
+}
+
+/// A pair that has left the reach of every law loses its history and results.
+void drop_pair(const Kernel& K, std::size_t p) {
+  for (std::size_t c = 0; c < K.ncol; ++c) K.hist[c][p] = 0.0;
+  K.Cfx[p] = K.Cfy[p] = K.Cfz[p] = K.Cfn[p] = 0.0;
+  K.Ctix[p] = K.Ctiy[p] = K.Ctiz[p] = K.Ctjx[p] = K.Ctjy[p] = K.Ctjz[p] = 0.0;
+  K.state[p] = 0;
+}
+
+/// 1b. The pairs within reach, in pair order, into the batch arrays (pair, i,
+/// j, branch vector in nx/ny/nz, r² in r, radii), then the padding up to a
+/// multiple of 16 set to pair p0, grain 0; returns their number.
+/// Portable version: the reach test (1a) as a simd loop, then a branch-free
+/// scalar compaction (every pair is written, the count advances only for
+/// those within reach).
+[[maybe_unused]] WETDEM_PHASE std::size_t compact(const Kernel& K, ChunkScratch& s, std::size_t p0, std::size_t m) {
+  const std::uint32_t* __restrict ci = K.ci + p0;
+  const std::uint32_t* __restrict cj = K.cj + p0;
+  const std::uint8_t* __restrict state = K.state + p0;
+  std::size_t n = 0;
+  for (std::size_t q = 0; q < m; ++q) {
+    s.pair[n] = static_cast<std::uint32_t>(p0 + q);
+    s.i[n] = ci[q];
+    s.j[n] = cj[q];
+    s.nx[n] = s.qdx[q];
+    s.ny[n] = s.qdy[q];
+    s.nz[n] = s.qdz[q];
+    s.r[n] = s.qr2[q];
+    s.Ra[n] = s.qRa[q];
+    s.Rb[n] = s.qRb[q];
+    n += s.qin[q];
+    if ((s.qin[q] ^ 1u) & state[q] & kInRange) drop_pair(K, p0 + q);
+  }
+  return n;
+}
+
+#if WETDEM_AVX512
+/// 1a + 1b with AVX-512, 8 pairs at a time: the grains' positions and radii
+/// loaded one by one (cheaper than a hardware gather on AMD Zen), the reach
+/// test, and each batch array compressed in a register and stored whole (the
+/// spare entries take the overhang).  Same arithmetic as reach_test().
+WETDEM_PHASE std::size_t reach_compact_avx512(const Kernel& K, ChunkScratch& s, std::size_t p0, std::size_t m) {
+  const double* __restrict sx = K.sx;
+  const double* __restrict sy = K.sy;
+  const double* __restrict sz = K.sz;
+  const double* __restrict rad = K.rad;
+  const std::uint32_t* __restrict ci = K.ci + p0;
+  const std::uint32_t* __restrict cj = K.cj + p0;
+  const std::int8_t* __restrict shx = K.shx + p0;
+  const std::int8_t* __restrict shy = K.shy + p0;
+  const std::int8_t* __restrict shz = K.shz + p0;
+  const std::uint8_t* __restrict state = K.state + p0;
+  const __m512d L0 = _mm512_set1_pd(K.L0), L1 = _mm512_set1_pd(K.L1), L2 = _mm512_set1_pd(K.L2);
+  const __m512d range = _mm512_set1_pd(K.range);
+  const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+  std::size_t n = 0;
+  for (std::size_t q = 0; q < m; q += 8) {
+    const unsigned left = static_cast<unsigned>(m - q);
+    const __mmask8 valid = static_cast<__mmask8>(left >= 8 ? 0xffu : (1u << left) - 1u);
+    std::uint32_t a[8], b[8];
+    for (unsigned l = 0; l < 8; ++l) {  // past the end of the store: pair q (its data unused)
+      const std::size_t ql = q + (l < left ? l : 0);
+      a[l] = ci[ql];
+      b[l] = cj[ql];
+    }
+#define WETDEM_G(arr, ix) \
+  _mm512_set_pd(arr[ix[7]], arr[ix[6]], arr[ix[5]], arr[ix[4]], arr[ix[3]], arr[ix[2]], arr[ix[1]], arr[ix[0]])
+    const __m512d sxa = WETDEM_G(sx, a), sxb = WETDEM_G(sx, b);
+    const __m512d sya = WETDEM_G(sy, a), syb = WETDEM_G(sy, b);
+    const __m512d sza = WETDEM_G(sz, a), szb = WETDEM_G(sz, b);
+    const __m512d Ra = WETDEM_G(rad, a), Rb = WETDEM_G(rad, b);
+#undef WETDEM_G
+    const __m512d hx = _mm512_cvtepi64_pd(_mm512_maskz_cvtepi8_epi64(valid, _mm_maskz_loadu_epi8(valid, shx + q)));
+    const __m512d hy = _mm512_cvtepi64_pd(_mm512_maskz_cvtepi8_epi64(valid, _mm_maskz_loadu_epi8(valid, shy + q)));
+    const __m512d hz = _mm512_cvtepi64_pd(_mm512_maskz_cvtepi8_epi64(valid, _mm_maskz_loadu_epi8(valid, shz + q)));
+    // The expressions of reach_test, with the vector operators (so that the
+    // compiler contracts them into FMAs exactly as it does the scalar code).
+    const __m512d dx = L0 * (sxb + hx - sxa);
+    const __m512d dy = L1 * (syb + hy - sya);
+    const __m512d dz = L2 * (szb + hz - sza);
+    const __m512d r2 = dx * dx + dy * dy + dz * dz;
+    const __m512d reach = Ra + Rb + range;
+    const __mmask8 k = _mm512_mask_cmp_pd_mask(valid, r2, reach * reach, _CMP_LT_OQ);
+    // left the reach: dropped (rare)
+    const __mmask8 was = _mm512_mask_test_epi64_mask(
+        valid, _mm512_maskz_cvtepu8_epi64(valid, _mm_maskz_loadu_epi8(valid, state + q)), _mm512_set1_epi64(kInRange));
+    if (__mmask8 drop = was & static_cast<__mmask8>(~k))
+      for (unsigned l = 0; l < 8; ++l)
+        if (drop & (1u << l)) drop_pair(K, p0 + q + l);
+    const __m256i pq = _mm256_add_epi32(lane, _mm256_set1_epi32(static_cast<int>(p0 + q)));
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(s.pair + n), _mm256_maskz_compress_epi32(k, pq));
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(s.i + n),
+                        _mm256_maskz_compress_epi32(k, _mm256_loadu_si256(reinterpret_cast<const __m256i*>(a))));
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(s.j + n),
+                        _mm256_maskz_compress_epi32(k, _mm256_loadu_si256(reinterpret_cast<const __m256i*>(b))));
+    _mm512_storeu_pd(s.nx + n, _mm512_maskz_compress_pd(k, dx));
+    _mm512_storeu_pd(s.ny + n, _mm512_maskz_compress_pd(k, dy));
+    _mm512_storeu_pd(s.nz + n, _mm512_maskz_compress_pd(k, dz));
+    _mm512_storeu_pd(s.r + n, _mm512_maskz_compress_pd(k, r2));
+    _mm512_storeu_pd(s.Ra + n, _mm512_maskz_compress_pd(k, Ra));
+    _mm512_storeu_pd(s.Rb + n, _mm512_maskz_compress_pd(k, Rb));
+    n += static_cast<std::size_t>(__builtin_popcount(k));
+  }
+  return n;
+}
+#endif
+
+/// The padding of the batch up to a multiple of 16: pair p0, grain 0.
+void pad_batch(ChunkScratch& s, std::size_t p0, std::size_t n) {
+  const std::size_t n16 = std::min((n + 15) & ~std::size_t(15), kChunk);
+  for (std::size_t k = n; k < n16; ++k) {
+    s.pair[k] = static_cast<std::uint32_t>(p0);
+    s.i[k] = s.j[k] = 0;
+    s.nx[k] = s.ny[k] = s.nz[k] = s.r[k] = s.Ra[k] = s.Rb[k] = 1.0;
+  }
+}
+
+/// 2. Geometry and kinematics of the batch; accumulators zeroed.
+[[maybe_unused]] WETDEM_PHASE void geometry(const Kernel& K, ChunkScratch& s, std::size_t n) {
+  const double e0 = K.e0, e1 = K.e1, e2 = K.e2;
+  const double* __restrict mass = K.mass;
+  const double* __restrict vx = K.vx;
+  const double* __restrict vy = K.vy;
+  const double* __restrict vz = K.vz;
+  const double* __restrict wx = K.wx;
+  const double* __restrict wy = K.wy;
+  const double* __restrict wz = K.wz;
+  const std::uint32_t* __restrict bi = s.i;
+  const std::uint32_t* __restrict bj = s.j;
+  const double* __restrict bRa = s.Ra;
+  const double* __restrict bRb = s.Rb;
+  double* __restrict bnx = s.nx;
+  double* __restrict bny = s.ny;
+  double* __restrict bnz = s.nz;
+  double* __restrict br = s.r;
+  double* __restrict bh = s.h;
+  double* __restrict bRstar = s.Rstar;
+  double* __restrict bmstar = s.mstar;
+  double* __restrict bli = s.li;
+  double* __restrict blj = s.lj;
+  double* __restrict brmin = s.rmin;
+  double* __restrict bdvx = s.dvx;
+  double* __restrict bdvy = s.dvy;
+  double* __restrict bdvz = s.dvz;
+  double* __restrict bvcx = s.vcx;
+  double* __restrict bvcy = s.vcy;
+  double* __restrict bvcz = s.vcz;
+  double* __restrict bwrx = s.wrx;
+  double* __restrict bwry = s.wry;
+  double* __restrict bwrz = s.wrz;
+  double* __restrict bwmx = s.wmx;
+  double* __restrict bwmy = s.wmy;
+  double* __restrict bwmz = s.wmz;
+  double* __restrict bfe = s.fn_elastic;
+  double* __restrict bkn = s.kn;
+  double* __restrict bfn = s.fn;
+  double* __restrict bftx = s.ftx;
+  double* __restrict bfty = s.fty;
+  double* __restrict bftz = s.ftz;
+  double* __restrict bmx = s.mx;
+  double* __restrict bmy = s.my;
+  double* __restrict bmz = s.mz;
+  std::uint64_t* __restrict bflags = s.flags;
+#pragma omp simd
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::uint32_t a = bi[k], b = bj[k];
+    const double dx = bnx[k], dy = bny[k], dz = bnz[k];  // branch vector, normalised here
+    const double r = std::sqrt(br[k]);                    // from r²
+    const double inv = 1.0 / r;
+    const double nx = dx * inv, ny = dy * inv, nz = dz * inv;
+    const double Ra = bRa[k], Rb = bRb[k];
+    const double h = Ra + Rb - r;
+    const double la = Ra - 0.5 * h, lb = Rb - 0.5 * h;
+    const double dvx = vx[b] - vx[a] + e0 * dx;
+    const double dvy = vy[b] - vy[a] + e1 * dy;
+    const double dvz = vz[b] - vz[a] + e2 * dz;
+    const double wax = wx[a], way = wy[a], waz = wz[a], wbx = wx[b], wby = wy[b], wbz = wz[b];
+    // lever-weighted spin la w_a + lb w_b, crossed with n
+    const double qx = la * wax + lb * wbx, qy = la * way + lb * wby, qz = la * waz + lb * wbz;
+    bnx[k] = nx;
+    bny[k] = ny;
+    bnz[k] = nz;
+    br[k] = r;
+    bh[k] = h;
+    bRstar[k] = Ra * Rb / (Ra + Rb);
+    const double ma = mass[a], mb = mass[b];
+    bmstar[k] = ma * mb / (ma + mb);
+    bli[k] = la;
+    blj[k] = lb;
+    brmin[k] = Ra < Rb ? Ra : Rb;
+    bdvx[k] = dvx;
+    bdvy[k] = dvy;
+    bdvz[k] = dvz;
+    bvcx[k] = dvx - (qy * nz - qz * ny);
+    bvcy[k] = dvy - (qz * nx - qx * nz);
+    bvcz[k] = dvz - (qx * ny - qy * nx);
+    bwrx[k] = wax - wbx;
+    bwry[k] = way - wby;
+    bwrz[k] = waz - wbz;
+    bwmx[k] = 0.5 * (wax + wbx);
+    bwmy[k] = 0.5 * (way + wby);
+    bwmz[k] = 0.5 * (waz + wbz);
+    bfe[k] = 0.0;
+    bkn[k] = 0.0;
+    bfn[k] = 0.0;
+    bftx[k] = 0.0;
+    bfty[k] = 0.0;
+    bftz[k] = 0.0;
+    bmx[k] = 0.0;
+    bmy[k] = 0.0;
+    bmz[k] = 0.0;
+    bflags[k] = kInRange | (h > 0.0 ? kTouching : 0);
+  }
+}
+
+#if WETDEM_AVX512
+/// 2 with AVX-512, 8 pairs at a time, the grains' data loaded one by one;
+/// the expressions of geometry(), with the vector operators.
+WETDEM_PHASE void geometry_avx512(const Kernel& K, ChunkScratch& s, std::size_t n) {
+  const double* __restrict mass = K.mass;
+  const double* __restrict vx = K.vx;
+  const double* __restrict vy = K.vy;
+  const double* __restrict vz = K.vz;
+  const double* __restrict wx = K.wx;
+  const double* __restrict wy = K.wy;
+  const double* __restrict wz = K.wz;
+  const __m512d e0 = _mm512_set1_pd(K.e0), e1 = _mm512_set1_pd(K.e1), e2 = _mm512_set1_pd(K.e2);
+  const __m512d one = _mm512_set1_pd(1.0), half = _mm512_set1_pd(0.5), zero = _mm512_setzero_pd();
+  const __m512i inrange = _mm512_set1_epi64(kInRange), inrange_touching = _mm512_set1_epi64(kInRange | kTouching);
+  for (std::size_t k = 0; k < n; k += 8) {
+    const std::uint32_t* a = s.i + k;
+    const std::uint32_t* b = s.j + k;
+#define WETDEM_G(arr, ix) \
+  _mm512_set_pd(arr[ix[7]], arr[ix[6]], arr[ix[5]], arr[ix[4]], arr[ix[3]], arr[ix[2]], arr[ix[1]], arr[ix[0]])
+    const __m512d vxa = WETDEM_G(vx, a), vya = WETDEM_G(vy, a), vza = WETDEM_G(vz, a);
+    const __m512d vxb = WETDEM_G(vx, b), vyb = WETDEM_G(vy, b), vzb = WETDEM_G(vz, b);
+    const __m512d wax = WETDEM_G(wx, a), way = WETDEM_G(wy, a), waz = WETDEM_G(wz, a);
+    const __m512d wbx = WETDEM_G(wx, b), wby = WETDEM_G(wy, b), wbz = WETDEM_G(wz, b);
+    const __m512d ma = WETDEM_G(mass, a), mb = WETDEM_G(mass, b);
+#undef WETDEM_G
+    const __m512d dx = _mm512_load_pd(s.nx + k), dy = _mm512_load_pd(s.ny + k), dz = _mm512_load_pd(s.nz + k);
+    const __m512d r = _mm512_sqrt_pd(_mm512_load_pd(s.r + k));
+    const __m512d inv = one / r;
+    const __m512d nx = dx * inv, ny = dy * inv, nz = dz * inv;
+    const __m512d Ra = _mm512_load_pd(s.Ra + k), Rb = _mm512_load_pd(s.Rb + k);
+    const __m512d h = Ra + Rb - r;
+    const __m512d la = Ra - half * h, lb = Rb - half * h;
+    const __m512d dvx = vxb - vxa + e0 * dx;
+    const __m512d dvy = vyb - vya + e1 * dy;
+    const __m512d dvz = vzb - vza + e2 * dz;
+    const __m512d qx = la * wax + lb * wbx, qy = la * way + lb * wby, qz = la * waz + lb * wbz;
+    _mm512_store_pd(s.nx + k, nx);
+    _mm512_store_pd(s.ny + k, ny);
+    _mm512_store_pd(s.nz + k, nz);
+    _mm512_store_pd(s.r + k, r);
+    _mm512_store_pd(s.h + k, h);
+    _mm512_store_pd(s.Rstar + k, Ra * Rb / (Ra + Rb));
+    _mm512_store_pd(s.mstar + k, ma * mb / (ma + mb));
+    _mm512_store_pd(s.li + k, la);
+    _mm512_store_pd(s.lj + k, lb);
+    _mm512_store_pd(s.rmin + k, _mm512_min_pd(Ra, Rb));  // Ra < Rb ? Ra : Rb
+    _mm512_store_pd(s.dvx + k, dvx);
+    _mm512_store_pd(s.dvy + k, dvy);
+    _mm512_store_pd(s.dvz + k, dvz);
+    _mm512_store_pd(s.vcx + k, dvx - (qy * nz - qz * ny));
+    _mm512_store_pd(s.vcy + k, dvy - (qz * nx - qx * nz));
+    _mm512_store_pd(s.vcz + k, dvz - (qx * ny - qy * nx));
+    _mm512_store_pd(s.wrx + k, wax - wbx);
+    _mm512_store_pd(s.wry + k, way - wby);
+    _mm512_store_pd(s.wrz + k, waz - wbz);
+    _mm512_store_pd(s.wmx + k, half * (wax + wbx));
+    _mm512_store_pd(s.wmy + k, half * (way + wby));
+    _mm512_store_pd(s.wmz + k, half * (waz + wbz));
+    for (double* z : {s.fn_elastic, s.kn, s.fn, s.ftx, s.fty, s.ftz, s.mx, s.my, s.mz}) _mm512_store_pd(z + k, zero);
+    const __mmask8 touch = _mm512_cmp_pd_mask(h, zero, _CMP_GT_OQ);
+    _mm512_store_si512(s.flags + k, _mm512_mask_blend_epi64(touch, inrange, inrange_touching));
+  }
+}
+#endif
+
+/// 3a. The laws' history columns of the batch, from the store.
+WETDEM_PHASE void load_history(const Kernel& K, ChunkScratch& s, std::size_t n) {
+  const std::uint32_t* __restrict bpair = s.pair;
+  for (std::size_t c = 0; c < K.ncol; ++c) {
+    const double* __restrict H = K.hist[c];
+    double* __restrict hb = s.hist[c].v;
+#pragma omp simd
+    for (std::size_t k = 0; k < n; ++k) hb[k] = H[bpair[k]];
+  }
+}
+
+/// 3c. ... and back.
+WETDEM_PHASE void save_history(const Kernel& K, const ChunkScratch& s, std::size_t n) {
+  const std::uint32_t* __restrict bpair = s.pair;
+  for (std::size_t c = 0; c < K.ncol; ++c) {
+    double* __restrict H = K.hist[c];
+    const double* __restrict hb = s.hist[c].v;
+    for (std::size_t k = 0; k < n; ++k) H[bpair[k]] = hb[k];
+  }
+}
+
+/// Statistics of one chunk.
+struct ChunkStats {
+  std::size_t touching = 0, distant = 0, sliding = 0;
+  double kmax = 0.0;
+};
+
+/// 4a. Pair forces and torques, branch vectors, overlaps; counts.
+WETDEM_PHASE ChunkStats pair_results(ChunkScratch& s, std::size_t n) {
+  const double* __restrict bnx = s.nx;
+  const double* __restrict bny = s.ny;
+  const double* __restrict bnz = s.nz;
+  const double* __restrict br = s.r;
+  const double* __restrict bh = s.h;
+  const double* __restrict bli = s.li;
+  const double* __restrict blj = s.lj;
+  const double* __restrict brmin = s.rmin;
+  const double* __restrict bkn = s.kn;
+  const double* __restrict bmstar = s.mstar;
+  const double* __restrict bfn = s.fn;
+  const double* __restrict bftx = s.ftx;
+  const double* __restrict bfty = s.fty;
+  const double* __restrict bftz = s.ftz;
+  const double* __restrict bmx = s.mx;
+  const double* __restrict bmy = s.my;
+  const double* __restrict bmz = s.mz;
+  const std::uint64_t* __restrict bflags = s.flags;
+  double* __restrict Fx = s.Fx;
+  double* __restrict Fy = s.Fy;
+  double* __restrict Fz = s.Fz;
+  double* __restrict tix = s.tix;
+  double* __restrict tiy = s.tiy;
+  double* __restrict tiz = s.tiz;
+  double* __restrict tjx = s.tjx;
+  double* __restrict tjy = s.tjy;
+  double* __restrict tjz = s.tjz;
+  double* __restrict bx = s.bx;
+  double* __restrict by = s.by;
+  double* __restrict bz = s.bz;
+  double* __restrict ov = s.ov;
+  std::size_t touching = 0, distant = 0, sliding = 0;
+  double kmax = 0.0;
+#pragma omp simd reduction(+ : touching, distant, sliding) reduction(max : kmax)
+  for (std::size_t k = 0; k < n; ++k) {
+    const double nx = bnx[k], ny = bny[k], nz = bnz[k];
+    const double ftx = bftx[k], fty = bfty[k], ftz = bftz[k];
+    const double fn = bfn[k];
+    Fx[k] = fn * nx + ftx;
+    Fy[k] = fn * ny + fty;
+    Fz[k] = fn * nz + ftz;
+    // c = n × ft; torque on i: (l_i n) × (−F) = −l_i c; on j: (−l_j n) × F = −l_j c.
+    const double cx = ny * ftz - nz * fty, cy = nz * ftx - nx * ftz, cz = nx * fty - ny * ftx;
+    tix[k] = -bli[k] * cx + bmx[k];
+    tiy[k] = -bli[k] * cy + bmy[k];
+    tiz[k] = -bli[k] * cz + bmz[k];
+    tjx[k] = -blj[k] * cx - bmx[k];
+    tjy[k] = -blj[k] * cy - bmy[k];
+    tjz[k] = -blj[k] * cz - bmz[k];
+    const double r = br[k];
+    bx[k] = r * nx;
+    by[k] = r * ny;
+    bz[k] = r * nz;
+    const std::uint64_t f = bflags[k];
+    const bool touch = (f & kTouching) != 0;
+    touching += touch;
+    distant += !touch & ((f & kDistant) != 0);
+    sliding += (f & kSliding) != 0;
+    const double km = touch ? bkn[k] / bmstar[k] : 0.0;
+    kmax = km > kmax ? km : kmax;
+    ov[k] = touch ? bh[k] / brmin[k] : 0.0;
+  }
+  return {touching, distant, sliding, kmax};
+}
+
+/// 4b. Results into the store (by pair), virial and largest overlap, in pair
+/// order.
+WETDEM_PHASE void store_results(const Kernel& K, const ChunkScratch& s, std::size_t n, Sym3& virial, double& omax,
+                                std::uint32_t& opair) {
+  double* __restrict Cfx = K.Cfx;
+  double* __restrict Cfy = K.Cfy;
+  double* __restrict Cfz = K.Cfz;
+  double* __restrict Cfn = K.Cfn;
+  double* __restrict Ctix = K.Ctix;
+  double* __restrict Ctiy = K.Ctiy;
+  double* __restrict Ctiz = K.Ctiz;
+  double* __restrict Ctjx = K.Ctjx;
+  double* __restrict Ctjy = K.Ctjy;
+  double* __restrict Ctjz = K.Ctjz;
+  std::uint8_t* __restrict state = K.state;
+  const std::uint32_t* __restrict bpair = s.pair;
+  const double* __restrict Fx = s.Fx;
+  const double* __restrict Fy = s.Fy;
+  const double* __restrict Fz = s.Fz;
+  const double* __restrict tix = s.tix;
+  const double* __restrict tiy = s.tiy;
+  const double* __restrict tiz = s.tiz;
+  const double* __restrict tjx = s.tjx;
+  const double* __restrict tjy = s.tjy;
+  const double* __restrict tjz = s.tjz;
+  const double* __restrict bx = s.bx;
+  const double* __restrict by = s.by;
+  const double* __restrict bz = s.bz;
+  const double* __restrict ov = s.ov;
+  const double* __restrict bfn = s.fn;
+  const std::uint64_t* __restrict bflags = s.flags;
+  double v0 = 0, v1 = 0, v2 = 0, v3 = 0, v4 = 0, v5 = 0, om = 0.0;
+  std::uint32_t op = 0;
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::uint32_t p = bpair[k];
+    Cfx[p] = Fx[k];
+    Cfy[p] = Fy[k];
+    Cfz[p] = Fz[k];
+    Cfn[p] = bfn[k];
+    Ctix[p] = tix[k];
+    Ctiy[p] = tiy[k];
+    Ctiz[p] = tiz[k];
+    Ctjx[p] = tjx[k];
+    Ctjy[p] = tjy[k];
+    Ctjz[p] = tjz[k];
+    state[p] = static_cast<std::uint8_t>(bflags[k]);
+    v0 += Fx[k] * bx[k];
+    v1 += Fy[k] * by[k];
+    v2 += Fz[k] * bz[k];
+    v3 += 0.5 * (Fy[k] * bz[k] + Fz[k] * by[k]);  // symmetric part: F ⊗ r is symmetric only at equilibrium
+    v4 += 0.5 * (Fx[k] * bz[k] + Fz[k] * bx[k]);
+    v5 += 0.5 * (Fx[k] * by[k] + Fy[k] * bx[k]);
+    if (ov[k] > om) {
+      om = ov[k];
+      op = p;
+    }
+  }
+  virial = {v0, v1, v2, v3, v4, v5};
+  omax = om;
+  opair = op;
+}
+
+}  // namespace
+
+struct System::Scratch : ChunkScratch {
   Scratch() {
     ContactBatch& b = batch;
     b.pair = pair; b.i = i; b.j = j;
@@ -35,7 +568,56 @@ struct System::Scratch {
     b.fn_elastic = fn_elastic; b.kn = kn; b.fn = fn; b.ftx = ftx; b.fty = fty; b.ftz = ftz;
     b.mx = mx; b.my = my; b.mz = mz; b.flags = flags;
   }
+  /// Sizes the history buffers for the composition (once, not per step).
+  void configure(const std::vector<LawSlot>& laws, std::size_t ncol) {
+    hist.assign(ncol, HistColumn{});
+    law_hist.resize(laws.size());
+    for (std::size_t l = 0; l < laws.size(); ++l) {
+      law_hist[l].clear();
+      for (std::size_t c : laws[l].columns) law_hist[l].push_back(hist[c].v);
+    }
+  }
 };
+
+namespace {
+
+/// One chunk: reach, batch, laws, results (see wetdem/system.hpp).
+void evaluate_chunk(const Kernel& K, const std::vector<LawSlot>& laws, ChunkScratch& cs, std::size_t chunk,
+                    detail::ChunkResult& out) {
+  const std::size_t p0 = chunk * kChunk;
+  const std::size_t m = std::min(kChunk, K.npairs - p0);
+#if WETDEM_AVX512
+  const std::size_t n = reach_compact_avx512(K, cs, p0, m);
+#else
+  reach_test(K, cs, p0, m);
+  const std::size_t n = compact(K, cs, p0, m);
+#endif
+  pad_batch(cs, p0, n);
+  // The geometry and the history are computed for whole vectors of pairs, up
+  // to n16, over the padding that compact() set (never used).
+  const std::size_t n16 = std::min((n + 15) & ~std::size_t(15), kChunk);
+#if WETDEM_AVX512
+  geometry_avx512(K, cs, n16);
+#else
+  geometry(K, cs, n16);
+#endif
+  if (n > 0 && !laws.empty()) {
+    load_history(K, cs, n16);
+    cs.batch.n = n;
+    cs.batch.dt = K.dt;
+    for (std::size_t l = 0; l < laws.size(); ++l) {
+      cs.batch.hist = cs.law_hist[l].data();
+      laws[l].law->compute(cs.batch);
+    }
+    save_history(K, cs, n);
+  }
+  const ChunkStats st = pair_results(cs, n);
+  store_results(K, cs, n, out.virial, out.omax, out.opair);
+  out.counts = {st.touching, st.distant, st.sliding, n};
+  out.kmax = st.kmax;
+}
+
+}  // namespace
 
 System::System() = default;
 System::~System() = default;
@@ -76,8 +658,8 @@ void check_composition(const std::vector<LawSlot>& laws) {
 void System::set_laws(std::vector<LawSlot> laws) {
   check_composition(laws);
   contacts = ContactStore{};
-  law_hist_.clear();
   column_odd_.clear();
+  ++laws_generation_;
   std::vector<std::string> seen;
   for (auto& s : laws) {
     std::string prefix = s.name;
@@ -106,241 +688,61 @@ void System::set_skin(double skin) {
   neighbours.valid = false;
 }
 
-void System::evaluate_chunk(std::size_t chunk, Scratch& s, bool scatter) {
-  const std::size_t p0 = chunk * kChunk;
-  const std::size_t p1 = std::min(p0 + kChunk, contacts.size());
+void System::gather_forces() {
+  // For grain g this adds, in increasing pair index, first the pairs where g
+  // is j, then those where g is i: the order of the pairs in the store (sorted
+  // by (i, j), so every pair (x, g) comes before every pair (g, y)), for any
+  // number of threads.  Pairs out of reach hold exact zeros and are added
+  // too: from +0, a sum of doubles never becomes −0, so adding +0 changes no
+  // bit, and the loop needs no branch.  An orphaned worksharing loop: run by
+  // the team of compute_forces (or serially outside a parallel region).
   Particles& P = particles;
-  ContactStore& C = contacts;
-  const double L0 = cell.L[0], L1 = cell.L[1], L2 = cell.L[2];
-  const double e0 = cell.rate(0), e1 = cell.rate(1), e2 = cell.rate(2);
-  const double range = neighbours.range;
-  const std::size_t ncol = C.history.size();
-  // Raw pointers: the uint8_t stores below would otherwise make the compiler
-  // reload every vector's data pointer after each of them (char aliasing).
-  const double* __restrict sx = P.sx.data();
-  const double* __restrict sy = P.sy.data();
-  const double* __restrict sz = P.sz.data();
-  const double* __restrict rad = P.radius.data();
-  const std::uint32_t* __restrict ci = C.i.data();
-  const std::uint32_t* __restrict cj = C.j.data();
-  const std::int8_t* __restrict shx = C.shx.data();
-  const std::int8_t* __restrict shy = C.shy.data();
-  const std::int8_t* __restrict shz = C.shz.data();
-  std::uint8_t* __restrict state = C.state.data();
-
-  // 1. the pairs within reach: branch vector, in pair order.
-  std::size_t n = 0;
-  for (std::size_t p = p0; p < p1; ++p) {
-    const std::uint32_t a = ci[p], b = cj[p];
-    const double dx = L0 * (sx[b] + shx[p] - sx[a]);
-    const double dy = L1 * (sy[b] + shy[p] - sy[a]);
-    const double dz = L2 * (sz[b] + shz[p] - sz[a]);
-    const double r2 = dx * dx + dy * dy + dz * dz;
-    const double reach = rad[a] + rad[b] + range;
-    if (r2 < reach * reach) {
-      s.pair[n] = static_cast<std::uint32_t>(p);
-      s.i[n] = a;
-      s.j[n] = b;
-      s.nx[n] = dx;  // branch vector for now, normalised below
-      s.ny[n] = dy;
-      s.nz[n] = dz;
-      s.r[n] = r2;
-      ++n;
-    } else if (state[p] & kInRange) {  // left the reach of every law: history dropped
-      for (std::size_t c = 0; c < ncol; ++c) C.history[c][p] = 0.0;
-      C.fx[p] = C.fy[p] = C.fz[p] = C.fn[p] = 0.0;
-      C.tix[p] = C.tiy[p] = C.tiz[p] = C.tjx[p] = C.tjy[p] = C.tjz[p] = 0.0;
-      state[p] = 0;
-    }
-  }
-
-  // 2. geometry and kinematics of the batch.
-  {
-    const double* __restrict vx = P.vx.data();
-    const double* __restrict vy = P.vy.data();
-    const double* __restrict vz = P.vz.data();
-    const double* __restrict wx = P.wx.data();
-    const double* __restrict wy = P.wy.data();
-    const double* __restrict wz = P.wz.data();
-    const double* __restrict mass = P.mass.data();
-    for (std::size_t k = 0; k < n; ++k) {
-      const std::uint32_t a = s.i[k], b = s.j[k];
-      const double dx = s.nx[k], dy = s.ny[k], dz = s.nz[k];
-      const double r = std::sqrt(s.r[k]);
-      const double inv = 1.0 / r;
-      const double nx = dx * inv, ny = dy * inv, nz = dz * inv;
-      const double Ra = rad[a], Rb = rad[b];
-      const double h = Ra + Rb - r;
-      const double la = Ra - 0.5 * h, lb = Rb - 0.5 * h;
-      const double dvx = vx[b] - vx[a] + e0 * dx;
-      const double dvy = vy[b] - vy[a] + e1 * dy;
-      const double dvz = vz[b] - vz[a] + e2 * dz;
-      const double wax = wx[a], way = wy[a], waz = wz[a], wbx = wx[b], wby = wy[b], wbz = wz[b];
-      // lever-weighted spin la w_a + lb w_b, crossed with n
-      const double qx = la * wax + lb * wbx, qy = la * way + lb * wby, qz = la * waz + lb * wbz;
-      s.nx[k] = nx;
-      s.ny[k] = ny;
-      s.nz[k] = nz;
-      s.r[k] = r;
-      s.h[k] = h;
-      s.Rstar[k] = Ra * Rb / (Ra + Rb);
-      const double ma = mass[a], mb = mass[b];
-      s.mstar[k] = ma * mb / (ma + mb);
-      s.li[k] = la;
-      s.lj[k] = lb;
-      s.dvx[k] = dvx;
-      s.dvy[k] = dvy;
-      s.dvz[k] = dvz;
-      s.vcx[k] = dvx - (qy * nz - qz * ny);
-      s.vcy[k] = dvy - (qz * nx - qx * nz);
-      s.vcz[k] = dvz - (qx * ny - qy * nx);
-      s.wrx[k] = wax - wbx;
-      s.wry[k] = way - wby;
-      s.wrz[k] = waz - wbz;
-      s.wmx[k] = 0.5 * (wax + wbx);
-      s.wmy[k] = 0.5 * (way + wby);
-      s.wmz[k] = 0.5 * (waz + wbz);
-      s.fn_elastic[k] = s.kn[k] = s.fn[k] = 0.0;
-      s.ftx[k] = s.fty[k] = s.ftz[k] = 0.0;
-      s.mx[k] = s.my[k] = s.mz[k] = 0.0;
-      s.flags[k] = static_cast<std::uint8_t>(kInRange | (h > 0.0 ? kTouching : 0));
-    }
-  }
-
-  // 3. every law of the composition, once on the batch.
-  s.batch.n = n;
-  s.batch.dt = dt;
-  if (n > 0)
-    for (std::size_t l = 0; l < laws_.size(); ++l) {
-      s.batch.hist = law_hist_[l].data();
-      laws_[l].law->compute(s.batch);
-    }
-
-  // 4. pair forces, torques, virial and statistics.
-  double* __restrict Cfx = C.fx.data();
-  double* __restrict Cfy = C.fy.data();
-  double* __restrict Cfz = C.fz.data();
-  double* __restrict Cfn = C.fn.data();
-  double* __restrict Ctix = C.tix.data();
-  double* __restrict Ctiy = C.tiy.data();
-  double* __restrict Ctiz = C.tiz.data();
-  double* __restrict Ctjx = C.tjx.data();
-  double* __restrict Ctjy = C.tjy.data();
-  double* __restrict Ctjz = C.tjz.data();
+  const ContactStore& C = contacts;
+  const std::uint32_t* __restrict jstart = by_j_start_.data();
+  const std::uint32_t* __restrict jpair = by_j_pair_.data();
+  const std::uint32_t* __restrict istart = by_i_start_.data();
+  const double* __restrict Cfx = C.fx.data();
+  const double* __restrict Cfy = C.fy.data();
+  const double* __restrict Cfz = C.fz.data();
+  const double* __restrict Ctix = C.tix.data();
+  const double* __restrict Ctiy = C.tiy.data();
+  const double* __restrict Ctiz = C.tiz.data();
+  const double* __restrict Ctjx = C.tjx.data();
+  const double* __restrict Ctjy = C.tjy.data();
+  const double* __restrict Ctjz = C.tjz.data();
   double* __restrict Pfx = P.fx.data();
   double* __restrict Pfy = P.fy.data();
   double* __restrict Pfz = P.fz.data();
   double* __restrict Ptx = P.tx.data();
   double* __restrict Pty = P.ty.data();
   double* __restrict Ptz = P.tz.data();
-  Sym3 vir{};
-  InteractionCounts cnt{};
-  double kmax = 0.0, omax = 0.0;
-  std::uint32_t opair = 0;
-  for (std::size_t k = 0; k < n; ++k) {
-    const std::uint32_t p = s.pair[k];
-    const double nx = s.nx[k], ny = s.ny[k], nz = s.nz[k];
-    const double ftx = s.ftx[k], fty = s.fty[k], ftz = s.ftz[k];
-    const double fn = s.fn[k];
-    const double Fx = fn * nx + ftx, Fy = fn * ny + fty, Fz = fn * nz + ftz;
-    // c = n × ft; torque on i: (l_i n) × (−F) = −l_i c; on j: (−l_j n) × F = −l_j c.
-    const double cx = ny * ftz - nz * fty, cy = nz * ftx - nx * ftz, cz = nx * fty - ny * ftx;
-    const double tix = -s.li[k] * cx + s.mx[k], tiy = -s.li[k] * cy + s.my[k], tiz = -s.li[k] * cz + s.mz[k];
-    const double tjx = -s.lj[k] * cx - s.mx[k], tjy = -s.lj[k] * cy - s.my[k], tjz = -s.lj[k] * cz - s.mz[k];
-    Cfx[p] = Fx;
-    Cfy[p] = Fy;
-    Cfz[p] = Fz;
-    Cfn[p] = fn;
-    Ctix[p] = tix;
-    Ctiy[p] = tiy;
-    Ctiz[p] = tiz;
-    Ctjx[p] = tjx;
-    Ctjy[p] = tjy;
-    Ctjz[p] = tjz;
-    if (scatter) {  // serial: straight into the grains, in pair order (see reduce_forces)
-      const std::uint32_t a = s.i[k], b = s.j[k];
-      Pfx[a] -= Fx;
-      Pfy[a] -= Fy;
-      Pfz[a] -= Fz;
-      Pfx[b] += Fx;
-      Pfy[b] += Fy;
-      Pfz[b] += Fz;
-      Ptx[a] += tix;
-      Pty[a] += tiy;
-      Ptz[a] += tiz;
-      Ptx[b] += tjx;
-      Pty[b] += tjy;
-      Ptz[b] += tjz;
-    }
-    const double r = s.r[k];
-    const double dx = r * nx, dy = r * ny, dz = r * nz;
-    vir[0] += Fx * dx;
-    vir[1] += Fy * dy;
-    vir[2] += Fz * dz;
-    vir[3] += 0.5 * (Fy * dz + Fz * dy);  // symmetric part: F ⊗ r is symmetric only at equilibrium
-    vir[4] += 0.5 * (Fx * dz + Fz * dx);
-    vir[5] += 0.5 * (Fx * dy + Fy * dx);
-    const std::uint8_t f = s.flags[k];
-    state[p] = f;
-    if (f & kTouching) {
-      ++cnt.touching;
-      kmax = std::max(kmax, s.kn[k] / s.mstar[k]);
-      const double ov = s.h[k] / std::min(rad[s.i[k]], rad[s.j[k]]);
-      if (ov > omax) {
-        omax = ov;
-        opair = p;
-      }
-    } else if (f & kDistant) {
-      ++cnt.distant;
-    }
-    if (f & kSliding) ++cnt.sliding;
-  }
-  cnt.in_range = n;
-  chunk_virial_[chunk] = vir;
-  chunk_counts_[chunk] = cnt;
-  chunk_kmax_[chunk] = kmax;
-  chunk_overlap_[chunk] = omax;
-  chunk_overlap_pair_[chunk] = opair;
-}
-
-void System::reduce_forces() {
-  Particles& P = particles;
-  const ContactStore& C = contacts;
-  const std::size_t m = C.size();
-  // Parallel gather.  For grain g this adds, in increasing pair index, first
-  // the pairs where g is j, then those where g is i: the sequence in which the
-  // serial scatter of evaluate_chunk adds them (pairs sorted by (i, j), so
-  // every pair (i, g) comes before every pair (g, j)) — hence the same bits
-  // for any number of threads.
   const long n = static_cast<long>(P.size());
-#pragma omp parallel for schedule(static) num_threads(threads)
+#pragma omp for schedule(static)
   for (long g = 0; g < n; ++g) {
     double fx = 0, fy = 0, fz = 0, tx = 0, ty = 0, tz = 0;
-    for (std::uint32_t q = by_j_start_[g]; q < by_j_start_[g + 1]; ++q) {
-      const std::uint32_t p = by_j_pair_[q];
-      if (!(C.state[p] & kInRange)) continue;
-      fx += C.fx[p];
-      fy += C.fy[p];
-      fz += C.fz[p];
-      tx += C.tjx[p];
-      ty += C.tjy[p];
-      tz += C.tjz[p];
+    for (std::uint32_t q = jstart[g]; q < jstart[g + 1]; ++q) {
+      const std::uint32_t p = jpair[q];
+      fx += Cfx[p];
+      fy += Cfy[p];
+      fz += Cfz[p];
+      tx += Ctjx[p];
+      ty += Ctjy[p];
+      tz += Ctjz[p];
     }
-    for (std::uint32_t p = by_i_start_[g]; p < by_i_start_[g + 1]; ++p) {
-      if (!(C.state[p] & kInRange)) continue;
-      fx -= C.fx[p];
-      fy -= C.fy[p];
-      fz -= C.fz[p];
-      tx += C.tix[p];
-      ty += C.tiy[p];
-      tz += C.tiz[p];
+    for (std::uint32_t p = istart[g]; p < istart[g + 1]; ++p) {
+      fx -= Cfx[p];
+      fy -= Cfy[p];
+      fz -= Cfz[p];
+      tx += Ctix[p];
+      ty += Ctiy[p];
+      tz += Ctiz[p];
     }
-    P.fx[g] = fx;
-    P.fy[g] = fy;
-    P.fz[g] = fz;
-    P.tx[g] = tx;
-    P.ty[g] = ty;
-    P.tz[g] = tz;
+    Pfx[g] = fx;
+    Pfy[g] = fy;
+    Pfz[g] = fz;
+    Ptx[g] = tx;
+    Pty[g] = ty;
+    Ptz[g] = tz;
   }
 }
 
@@ -415,35 +817,45 @@ void System::compute_forces() {
     neighbours.rebuild(particles, cell, contacts);
     rebuild_pair_indices();
   }
-  // Per-law pointers to their history columns (the store may have reallocated).
-  law_hist_.resize(laws_.size());
-  for (std::size_t l = 0; l < laws_.size(); ++l) {
-    law_hist_[l].clear();
-    for (std::size_t c : laws_[l].columns) law_hist_[l].push_back(contacts.history[c].data());
-  }
+  if (by_i_start_.size() != particles.size() + 1 || by_j_pair_.size() != contacts.size()) rebuild_pair_indices();
+  // Pointers to the store's history columns (the store may have reallocated).
+  const std::size_t ncol = contacts.history.size();
+  hist_cols_.resize(ncol);
+  for (std::size_t c = 0; c < ncol; ++c) hist_cols_[c] = contacts.history[c].data();
   const std::size_t nchunks = (contacts.size() + kChunk - 1) / kChunk;
-  chunk_virial_.resize(nchunks);
-  chunk_counts_.resize(nchunks);
-  chunk_kmax_.resize(nchunks);
-  chunk_overlap_.resize(nchunks);
-  chunk_overlap_pair_.resize(nchunks);
+  chunks_.resize(nchunks);
   const int nt = std::max(1, threads);
-  while (scratch_.size() < static_cast<std::size_t>(nt)) scratch_.push_back(std::make_unique<Scratch>());
+  if (scratch_config_ != laws_generation_) {  // a new composition: history buffers resized
+    scratch_.clear();
+    scratch_config_ = laws_generation_;
+  }
+  while (scratch_.size() < static_cast<std::size_t>(nt)) {
+    scratch_.push_back(std::make_unique<Scratch>());
+    scratch_.back()->configure(laws_, ncol);
+  }
 
-  if (nt == 1) {
-    particles.zero_forces();
-    for (std::size_t c = 0; c < nchunks; ++c) evaluate_chunk(c, *scratch_[0], true);
-  } else {
-#pragma omp parallel for schedule(static) num_threads(nt)
-    for (long c = 0; c < static_cast<long>(nchunks); ++c) {
+  Particles& P = particles;
+  ContactStore& C = contacts;
+  const Kernel K{P.sx.data(), P.sy.data(), P.sz.data(), P.radius.data(), P.mass.data(),
+                 P.vx.data(), P.vy.data(), P.vz.data(), P.wx.data(), P.wy.data(), P.wz.data(),
+                 C.i.data(), C.j.data(), C.shx.data(), C.shy.data(), C.shz.data(), C.state.data(),
+                 hist_cols_.data(), ncol, C.size(),
+                 C.fx.data(), C.fy.data(), C.fz.data(), C.fn.data(), C.tix.data(), C.tiy.data(), C.tiz.data(),
+                 C.tjx.data(), C.tjy.data(), C.tjz.data(),
+                 cell.L[0], cell.L[1], cell.L[2], cell.rate(0), cell.rate(1), cell.rate(2), neighbours.range, dt};
+  const long nc = static_cast<long>(nchunks);
+  // One team for the whole evaluation: chunks (static schedule, fixed
+  // boundaries), then the per-grain gather after the implicit barrier.
+#pragma omp parallel num_threads(nt) if (nt > 1)
+  {
 #ifdef _OPENMP
-      Scratch& s = *scratch_[omp_get_thread_num()];
+    Scratch& s = *scratch_[omp_get_thread_num()];
 #else
-      Scratch& s = *scratch_[0];
+    Scratch& s = *scratch_[0];
 #endif
-      evaluate_chunk(static_cast<std::size_t>(c), s, false);
-    }
-    reduce_forces();
+#pragma omp for schedule(static)
+    for (long c = 0; c < nc; ++c) evaluate_chunk(K, laws_, s, static_cast<std::size_t>(c), chunks_[c]);
+    gather_forces();
   }
 
   // Chunk results, combined in chunk order.
@@ -452,16 +864,16 @@ void System::compute_forces() {
   max_k_over_m_ = 0.0;
   double omax = 0.0;
   std::uint32_t opair = 0;
-  for (std::size_t c = 0; c < nchunks; ++c) {
-    for (int k = 0; k < 6; ++k) virial_[k] += chunk_virial_[c][k];
-    counts_.touching += chunk_counts_[c].touching;
-    counts_.distant += chunk_counts_[c].distant;
-    counts_.sliding += chunk_counts_[c].sliding;
-    counts_.in_range += chunk_counts_[c].in_range;
-    max_k_over_m_ = std::max(max_k_over_m_, chunk_kmax_[c]);
-    if (chunk_overlap_[c] > omax) {
-      omax = chunk_overlap_[c];
-      opair = chunk_overlap_pair_[c];
+  for (const detail::ChunkResult& r : chunks_) {
+    for (int k = 0; k < 6; ++k) virial_[k] += r.virial[k];
+    counts_.touching += r.counts.touching;
+    counts_.distant += r.counts.distant;
+    counts_.sliding += r.counts.sliding;
+    counts_.in_range += r.counts.in_range;
+    max_k_over_m_ = std::max(max_k_over_m_, r.kmax);
+    if (r.omax > omax) {
+      omax = r.omax;
+      opair = r.opair;
     }
   }
   const bool finite = std::isfinite(virial_[0] + virial_[1] + virial_[2] + virial_[3] + virial_[4] + virial_[5]);

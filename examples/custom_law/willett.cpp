@@ -45,28 +45,32 @@ class Willett final : public ContactLaw {
     return std::nullopt;
   }
 
+  // The batch holds n pairs as plain arrays (wetdem/contact_batch.hpp); this
+  // law's history column is batch-local: bridge[k] belongs to pair k.  The
+  // loop is written branch-free (selects, no `continue`) over local
+  // __restrict pointers so that `#pragma omp simd` vectorises it;
+  // wetdem_add_module() adds the compiler flags it needs.
   void compute(const ContactBatch& b) const override {
-    double* bridge = b.hist[0];
-    for (std::size_t k = 0; k < b.n; ++k) {
-      const std::uint32_t p = b.pair[k];
-      const double h = b.h[k];
-      if (h >= 0.0) {
-        bridge[p] = 1.0;  // touching: the bridge forms
-      } else if (bridge[p] == 0.0) {
-        continue;  // no bridge since the last rupture
-      } else if (-h >= Sc_) {
-        bridge[p] = 0.0;  // rupture
-        continue;
-      }
-      const double R = 2.0 * b.Rstar[k];
-      const double F0 = 2.0 * M_PI * R * gcos_;
-      double f = F0;
-      if (h < 0.0) {
-        const double s = 0.5 * (-h) * std::sqrt(R / V_);
-        f = F0 / (1.0 + 2.1 * s + 10.0 * s * s);
-      }
-      b.fn[k] -= f;
-      if (!(h > 0.0)) b.flags[k] |= kDistant;
+    const std::size_t n = b.n;
+    const double Sc = Sc_, V = V_, gcos = gcos_;
+    const double* __restrict hh = b.h;
+    const double* __restrict Rstar = b.Rstar;
+    double* __restrict bridge = b.hist[0];
+    double* __restrict fn = b.fn;
+    std::uint64_t* __restrict flags = b.flags;
+#pragma omp simd
+    for (std::size_t k = 0; k < n; ++k) {
+      const double h = hh[k];
+      const bool touch = h >= 0.0;                       // touching: the bridge forms
+      const bool rupture = -h >= Sc;                     // (when apart)
+      const bool acts = touch | ((bridge[k] != 0.0) & !rupture);  // no bridge since the last rupture
+      bridge[k] = touch ? 1.0 : rupture ? 0.0 : bridge[k];
+      const double R = 2.0 * Rstar[k];
+      const double F0 = 2.0 * M_PI * R * gcos;
+      const double s = 0.5 * (-h) * std::sqrt(R / V);
+      const double f = h < 0.0 ? F0 / (1.0 + 2.1 * s + 10.0 * s * s) : F0;
+      fn[k] = acts ? fn[k] - f : fn[k];
+      flags[k] |= (acts & !(h > 0.0)) ? kDistant : 0;
     }
   }
 

@@ -3,9 +3,24 @@
 // The kernel walks the contact store in fixed-size chunks.  For each chunk it
 // keeps the pairs that are within reach of some law (surface gap D below the
 // largest declared range), computes their geometry and kinematics into the
-// structure-of-arrays below, zeroes the accumulators, and then calls every law
-// of the composition once, in recipe order, on the whole batch.  A law loops
-// over k = 0 .. n-1; it never sees particles or the store directly.
+// structure-of-arrays below, copies each law's history columns of those pairs
+// into batch-local arrays, zeroes the accumulators, and then calls every law
+// of the composition once, in recipe order, on the whole batch; afterwards it
+// copies the history back into the store.  A law loops over k = 0 .. n-1; it
+// never sees particles or the store directly.
+//
+// Every array below is contiguous in k, holds at least n (<= kMaxBatch)
+// entries, starts on a kBatchAlign-byte boundary and does not overlap any
+// other array of the batch.  So a law's loop can be a branch-free
+// `#pragma omp simd` loop over plain k-indexed arrays (see contactlaws/*):
+// copy the pointers it uses into local `__restrict` variables first (the
+// compiler must otherwise assume that a store may change them), write conditions as
+// selects (c ? a : b) rather than `continue`, and combine bool conditions
+// with & and | rather than && and || (GCC 12 does not vectorise some of the
+// latter).  wetdem_add_module() compiles
+// modules with -fopenmp-simd -fno-math-errno -fno-trapping-math, without
+// which GCC does not vectorise a loop with a sqrt or a guarded division
+// (none of these flags changes a result).
 //
 // Conventions (MODEL.md §2):
 //   * n is the unit normal from i to j (minimum image);  r the centre distance;
@@ -29,12 +44,17 @@ enum ContactFlag : std::uint8_t {
   kRolling = 1u << 4,   ///< law: the rolling/pivoting moment is at its threshold
 };
 
+/// Largest number of pairs in one batch.
+inline constexpr std::size_t kMaxBatch = 128;
+/// Alignment (bytes) of every array of a batch.
+inline constexpr std::size_t kBatchAlign = 64;
+
 struct ContactBatch {
-  std::size_t n = 0;    ///< number of pairs in the batch
+  std::size_t n = 0;    ///< number of pairs in the batch (<= kMaxBatch)
   double dt = 0.0;      ///< time step of the current step (s)
 
   // -- identity ------------------------------------------------------------
-  const std::uint32_t* pair = nullptr;  ///< index of the pair in the contact store (for history)
+  const std::uint32_t* pair = nullptr;  ///< index of the pair in the contact store (informative)
   const std::uint32_t* i = nullptr;     ///< first particle (i < j)
   const std::uint32_t* j = nullptr;     ///< second particle
 
@@ -69,9 +89,12 @@ struct ContactBatch {
   const double* wmz = nullptr;
 
   // -- per-pair history of THIS law (read/write) ---------------------------
-  /// hist[c][pair[k]] is history column c (in the order the law declared them)
-  /// of pair k.  Columns start at 0 for a new pair; the kernel zeroes them
-  /// when the pair goes out of reach of every law.
+  /// hist[c][k] is history column c (in the order the law declared them) of
+  /// pair k of the batch: a batch-local copy, read from the store before the
+  /// first law and written back after the last (a value the law leaves
+  /// unchanged stays as it was).  Columns start at 0 for a new pair; the
+  /// kernel zeroes them when the pair goes out of reach of every law.
+  /// (ABI 2 and earlier: hist[c][pair[k]], the store's columns themselves.)
   double* const* hist = nullptr;
 
   // -- shared per-pair quantities, zeroed by the kernel before the first law --
@@ -84,7 +107,12 @@ struct ContactBatch {
   double* mx = nullptr;          ///< rolling/pivoting moment on i (N m); j receives -m
   double* my = nullptr;
   double* mz = nullptr;
-  std::uint8_t* flags = nullptr; ///< ContactFlag bits; laws may OR in kDistant, kSliding, kRolling
+  /// ContactFlag bits; laws may OR in kDistant, kSliding, kRolling.  One
+  /// 64-bit word per pair (the store keeps a byte): GCC sizes a vector loop
+  /// on the narrowest type in it, so a byte here would make a law's loop
+  /// handle 64 pairs per iteration and leave the rest of a batch of ~80 pairs
+  /// to scalar code; with a word it keeps the width of a double (8 pairs).
+  std::uint64_t* flags = nullptr;
 };
 
 }  // namespace wetdem

@@ -58,6 +58,16 @@ struct TimeStepPolicy {
   double dt_max = 0.0;    ///< ... bounded by dt_max (s), which is also used without contacts
 };
 
+namespace detail {
+/// What the force loop keeps of one chunk of the store (internal).
+struct ChunkResult {
+  Sym3 virial{};
+  InteractionCounts counts{};
+  double kmax = 0.0, omax = 0.0;
+  std::uint32_t opair = 0;
+};
+}  // namespace detail
+
 /// Checks that a composition can work: each exclusive role (normal,
 /// tangential, rolling) filled at most once, every law's needs provided by a
 /// law before it.  Throws std::invalid_argument naming the laws.
@@ -150,19 +160,16 @@ class System {
 
  private:
   struct Scratch;
-  void evaluate_chunk(std::size_t chunk, Scratch& s, bool scatter);
-  void reduce_forces();
+  void gather_forces();
   void spatial_sort();
 
   std::vector<LawSlot> laws_;
-  std::vector<std::vector<double*>> law_hist_;  // per law: pointers to its history columns
+  std::vector<double*> hist_cols_;              // the store's history columns
+  long laws_generation_ = 0;                    // bumped by set_laws
+  long scratch_config_ = -1;                    // laws_generation_ the scratch buffers are sized for
   std::vector<bool> column_odd_;                // per store column: odd under i <-> j
   std::vector<std::unique_ptr<Scratch>> scratch_;
-  std::vector<Sym3> chunk_virial_;
-  std::vector<double> chunk_kmax_;
-  std::vector<InteractionCounts> chunk_counts_;
-  std::vector<double> chunk_overlap_;           // max h / min(R) per chunk
-  std::vector<std::uint32_t> chunk_overlap_pair_;
+  std::vector<detail::ChunkResult> chunks_;      // per chunk of the store, combined in chunk order
   // transposed index for the gather reduction: pairs where a grain is j
   std::vector<std::uint32_t> by_j_start_, by_j_pair_, by_i_start_;
   Sym3 virial_{};

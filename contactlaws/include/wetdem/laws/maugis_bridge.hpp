@@ -17,10 +17,11 @@ namespace wetdem::laws {
 
 /// Magnitude of the attraction |F_cap| (N) at gap D (m), given F0 (N) and
 /// c = 4 V_m/(π a) (m²).  Valid for any D; the caller decides about rupture.
+/// Branch-free (a select), so that it vectorises in a law's simd loop.
 inline double maugis_attraction(double F0, double c, double D) {
-  if (!(D > 0.0)) return F0;
   const double q = std::sqrt(D * D + c);
-  return F0 * c / (q * (q + D));
+  const double f = F0 * c / (q * (q + D));
+  return D > 0.0 ? f : F0;
 }
 
 }  // namespace wetdem::laws
