@@ -118,6 +118,20 @@ TEST(Cli, BadRecipeExitsWithStatus2AndThePointer) {
   EXPECT_HAS(r.output, "cannot read recipe");
 }
 
+TEST(Cli, StageThatCannotWorkWithTheScalesIsRefusedByCheckAndRun) {
+  // compress needs F0 for P*; the lattice recipe has no capillary law.
+  const fs::path d = fresh_dir("cli_noF0");
+  write_lattice_grains(d);
+  write_text(d / "recipe.json", lattice_recipe(R"({"protocol": "compress", "P_star_min": 1, "P_star_max": 1})"));
+  auto r = wetdem_cli("check " + (d / "recipe.json").string());
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_HAS(r.output, "/protocol/0/P_star_min: P* = a^2 P / F0 needs F0");
+  r = wetdem_cli("run " + (d / "recipe.json").string() + " --out " + (d / "out").string());
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_HAS(r.output, "/protocol/0/P_star_min: P* = a^2 P / F0 needs F0");
+  EXPECT_FALSE(fs::exists(d / "out")) << "refused before the output folder is made";
+}
+
 TEST(Cli, BlowUpStopsWithStatus1NamingTheTimeStepAndKeepsOutputs) {
   // dt = 0.2 s against sqrt(m*/K_N) ≈ 0.016 s: the overlaps explode.
   const fs::path d = recipe_dir("cli_blowup", "", 0.2);

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <set>
 #include <tuple>
 
@@ -136,6 +137,24 @@ TEST(Neighbour, RefusesCellSmallerThanTwiceTheCutoff) {
     FAIL() << "expected SimulationError";
   } catch (const SimulationError& e) {
     EXPECT_NE(std::string(e.what()).find("minimum-image"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Neighbour, NonFinitePositionStopsTheStepNamingTheGrain) {
+  // A diverged integration (NaN or inf) must be reported, not binned: casting
+  // NaN to a bin index is undefined behaviour, and a NaN displacement compares
+  // false with every threshold.
+  System s;
+  test::setup(s, {10, 10, 10}, {{{1, 5, 5}, 0.5}, {{3.3, 5, 5}, 0.5}}, {{"linear", {{"K_N", 1.0}}}}, 1.0, 0.2);
+  s.compute_forces();
+  s.particles.sy[1] = std::numeric_limits<double>::quiet_NaN();
+  try {
+    s.compute_forces();
+    FAIL() << "expected SimulationError";
+  } catch (const SimulationError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("grain " + std::to_string(s.particles.id[1]) + " has a non-finite position"), std::string::npos)
+        << m;
   }
 }
 

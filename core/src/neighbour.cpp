@@ -22,21 +22,37 @@ bool NeighbourList::needs_rebuild(const Particles& p, const Cell& c) const {
   if (!valid || ref_sx.size() != p.size()) return true;
   const double Lx = c.L[0], Ly = c.L[1], Lz = c.L[2];
   double d2max = 0.0;
+  bool bad = false;
   const std::size_t n = p.size();
   for (std::size_t k = 0; k < n; ++k) {
     const double dx = Lx * (p.sx[k] - ref_sx[k]);
     const double dy = Ly * (p.sy[k] - ref_sy[k]);
     const double dz = Lz * (p.sz[k] - ref_sz[k]);
-    d2max = std::max(d2max, dx * dx + dy * dy + dz * dz);
+    const double d2 = dx * dx + dy * dy + dz * dz;
+    d2max = std::max(d2max, d2);
+    bad |= !(d2 == d2);  // NaN: std::max would drop it
   }
+  if (bad) return true;  // rebuild() reports the grain
   double lambda = 1.0;
   for (int a = 0; a < 3; ++a) lambda = std::min(lambda, c.L[a] / ref_L[a]);
   const double rc = 2.0 * max_radius(p) + range + skin;
-  return 2.0 * std::sqrt(d2max) + (1.0 - lambda) * rc >= skin;
+  // Written as !(... < skin) so that a NaN displacement asks for a rebuild,
+  // which reports it (below) instead of binning garbage.
+  return !(2.0 * std::sqrt(d2max) + (1.0 - lambda) * rc < skin);
 }
 
 void NeighbourList::rebuild(Particles& p, const Cell& c, ContactStore& store) {
   const std::size_t n = p.size();
+  // A non-finite position means the dynamics blew up (time step too large,
+  // a law returning NaN): stop here, naming the grain, rather than bin it.
+  for (std::size_t k = 0; k < n; ++k)
+    if (!std::isfinite(p.sx[k]) || !std::isfinite(p.sy[k]) || !std::isfinite(p.sz[k])) {
+      std::ostringstream m;
+      m << "grain " << p.id[k] << " has a non-finite position (velocity " << p.vx[k] << ", " << p.vy[k] << ", "
+        << p.vz[k] << " m/s, force " << p.fx[k] << ", " << p.fy[k] << ", " << p.fz[k]
+        << " N): the integration diverged; check the time step and the contact-law parameters";
+      throw SimulationError(m.str());
+    }
   // Wrap reduced positions into [0, 1).
   for (auto* s : {&p.sx, &p.sy, &p.sz})
     for (double& x : *s) {

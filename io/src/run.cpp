@@ -86,19 +86,23 @@ const char* kCheckpoint = "checkpoint.bin";
 
 }  // namespace
 
+void validate_stages(const Recipe& r, const Scales& sc) {
+  for (std::size_t k = 0; k < r.protocol_objects.size(); ++k) {
+    try {
+      r.protocol_objects[k]->validate(sc);
+    } catch (const ParamError& e) {
+      throw RecipeError(r.protocols[k].pointer + (e.key().empty() ? "" : "/" + e.key()), e.what());
+    }
+  }
+}
+
 Run::Run(Recipe recipe, Options opt) : Run(std::move(recipe), std::move(opt), false) {}
 
 Run::Run(Recipe recipe, Options opt, bool resuming) : recipe_(std::move(recipe)), opt_(std::move(opt)), dir_(opt_.out) {
   // Everything that can be refused is checked before the folder is touched.
   build_system(recipe_, system_, opt_.threads);
   scales_ = make_scales(recipe_, system_);
-  for (std::size_t k = 0; k < recipe_.protocol_objects.size(); ++k) {
-    try {
-      recipe_.protocol_objects[k]->validate(scales_);
-    } catch (const ParamError& e) {
-      throw RecipeError(recipe_.protocols[k].pointer + (e.key().empty() ? "" : "/" + e.key()), e.what());
-    }
-  }
+  validate_stages(recipe_, scales_);
   integrator_.reset(recipe_.integrator.info.descriptor->create_integrator(recipe_.integrator.params));
   stage_state_.assign(recipe_.protocols.size(), json());
   std::error_code ec;
@@ -352,7 +356,11 @@ void Run::write_state(const std::string& stem, double label_value) {
   v.kind = kind.data();
   const fs::path states = dir_ / "states";
   fs::create_directories(states);
-  if (recipe_.output.vtk) write_vtk_snapshot(states, stem, "states", label_value, v);
+  // The collection's timestep is the simulated time, which grows through the
+  // whole run, so states of different stages (aggregated, load_00, ...) never
+  // share a ParaView time step; label_value is informative only.
+  (void)label_value;
+  if (recipe_.output.vtk) write_vtk_snapshot(states, stem, "states", s.time, v);
   if (recipe_.output.xyz) write_xyz_snapshot(states / (stem + ".xyz"), v);
 }
 

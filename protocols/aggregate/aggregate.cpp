@@ -40,6 +40,16 @@ class Aggregate final : public Protocol {
         tol_(EquilibriumTolerances::from(p)),
         state_file_(p.flag("state_file")) {}
 
+  void validate(const Scales& sc) const override {
+    if (v0_abs_ == 0.0 && v0_ratio_ > 0.0 && !(std::isfinite(sc.V_star()) && sc.V_star() > 0.0))
+      throw ParamError("V0_over_V_star",
+                       "needs V* = sqrt(F0 D_r / m) (eq. 3), which needs a capillary law (F0, D_r): give V0 in m/s");
+    // The equilibrium scale F1 = max(F0, P a^2) is 0 at fixed cell without F0.
+    if (!(std::isfinite(sc.F0) && sc.F0 > 0.0))
+      throw ParamError("tol_force", "the equilibrium criterion of a fixed cell is relative to F0 (MODEL.md 5), "
+                                    "which needs a capillary law or /scales/F0");
+  }
+
   void run(RunContext& ctx) override {
     System& s = ctx.system();
     const Scales& sc = ctx.scales();
@@ -55,9 +65,13 @@ class Aggregate final : public Protocol {
         const ClusterStats cl = cluster_stats(s);
         const EquilibriumResiduals r = residuals(s, sc);
         const auto& c = s.counts();
-        t.write_row({num(s.step - start_step_), num(s.time - start_time_), num(cl.clusters), num(cl.largest),
+        // A run resumed from the checkpoint taken just after this row was
+        // written comes back to the same step: do not log it twice.
+        if (s.step != last_row_step_)
+          t.write_row({num(s.step - start_step_), num(s.time - start_time_), num(cl.clusters), num(cl.largest),
                      num(2.0 * c.touching / N), num(2.0 * c.distant / N), num(s.kinetic_energy() / N),
                      num(r.force), num(r.moment), num(r.kinetic), num(s.dt)});
+        last_row_step_ = s.step;
         const double rate = (s.step - first) / std::max(pace.seconds(), 1e-9);
         ctx.progress("aggregate: step " + num(s.step - start_step_) + ", " + num(cl.clusters) + " clusters (largest " +
                      num(cl.largest) + "), zc " + num(std::round(200.0 * c.touching / N) / 100) + ", zd " +
@@ -84,13 +98,17 @@ class Aggregate final : public Protocol {
   }
 
   nlohmann::json save_state() const override {
-    return {{"launched", launched_}, {"start_step", start_step_}, {"start_time", num(start_time_)}};
+    return {{"launched", launched_},
+            {"start_step", start_step_},
+            {"start_time", num(start_time_)},
+            {"last_row_step", last_row_step_}};
   }
   void load_state(const nlohmann::json& j) override {
     if (!j.contains("launched")) return;
     launched_ = j["launched"].get<bool>();
     start_step_ = j["start_step"].get<long>();
     start_time_ = std::stod(j["start_time"].get<std::string>());
+    last_row_step_ = j.value("last_row_step", -1L);
   }
 
  private:
@@ -121,7 +139,8 @@ class Aggregate final : public Protocol {
       P.vz[k] -= pz / m;
       v2 += P.vx[k] * P.vx[k] + P.vy[k] * P.vy[k] + P.vz[k] * P.vz[k];
     }
-    const double f = V0 > 0 ? V0 / std::sqrt(v2 / static_cast<double>(P.size())) : 0.0;
+    // (One grain, or V0 = 0: zero momentum leaves nothing to scale.)
+    const double f = V0 > 0 && v2 > 0 ? V0 / std::sqrt(v2 / static_cast<double>(P.size())) : 0.0;
     for (std::size_t k = 0; k < P.size(); ++k) {
       P.vx[k] *= f;
       P.vy[k] *= f;
@@ -143,6 +162,7 @@ class Aggregate final : public Protocol {
   bool launched_ = false;
   long start_step_ = 0;
   double start_time_ = 0.0;
+  long last_row_step_ = -1;  // absolute step of the last row of aggregation.csv
 };
 
 }  // namespace

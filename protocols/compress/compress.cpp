@@ -63,14 +63,22 @@ class Compress final : public Protocol {
     n_load_ = 1 + static_cast<int>(std::floor(std::log(pmax_ / pmin_) / std::log(factor_) + 1e-9));
   }
 
+  void validate(const Scales& sc) const override {
+    if (!std::isfinite(sc.F0) || !(sc.F0 > 0))
+      throw ParamError("P_star_min", "P* = a^2 P / F0 needs F0: add a capillary law or set /scales/F0");
+  }
+
   void run(RunContext& ctx) override {
     System& s = ctx.system();
     const Scales& sc = ctx.scales();
-    if (!std::isfinite(sc.F0) || !(sc.F0 > 0))
-      throw SimulationError("compress: P* = a^2 P / F0 needs F0: add a capillary law or set /scales/F0");
+    validate(sc);  // also when driven without a Run (tests, other protocols)
     if (!started_) {
       stage_start_time_ = s.time;
       started_ = true;
+      const double top = pmin_ * std::pow(factor_, n_load_ - 1);
+      if (std::abs(top - pmax_) > 1e-9 * pmax_)
+        ctx.log("compress: P_star_max = " + num(pmax_) + " is not P_star_min x factor^k; the highest level is P* = " +
+                num(top));
     }
     TableOutput& t = ctx.table(output_, {"branch", "level", "P_star", "P", "e", "phi", "z", "zc", "zd", "rattlers",
                                          "kappa", "steps", "time", "wall_s", "sigma_xx", "sigma_yy", "sigma_zz", "L1",

@@ -42,7 +42,14 @@ EquilibriumResiduals residuals(const System& s, const Scales& sc) {
   for (int ax = 0; ax < 3; ++ax)
     if (s.cell.control[ax] == AxisControl::Stress)
       r.stress = std::max(r.stress, std::abs(sig[ax] - s.cell.target_stress[ax]) / (F1 / (a * a)));
-  r.kinetic = s.kinetic_energy() / static_cast<double>(s.particles.size()) / (F1 * a);
+  // (iv) is on the grains' whole velocities: the fluctuations v' (kinetic_energy)
+  // plus the affine field of the moving cell, whose mean over a cell filled
+  // uniformly is (M/2) sum_a Ldot_a^2 <x_a^2>/L_a^2 = (M/24) sum_a Ldot_a^2.
+  // Without it a cell swinging through its target would pass as equilibrated.
+  double ldot2 = 0.0;
+  for (int ax = 0; ax < 3; ++ax) ldot2 += s.cell.Ldot[ax] * s.cell.Ldot[ax];
+  const double affine = s.total_mass() / 24.0 * ldot2;
+  r.kinetic = (s.kinetic_energy() + affine) / static_cast<double>(s.particles.size()) / (F1 * a);
   return r;
 }
 

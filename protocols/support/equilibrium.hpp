@@ -4,7 +4,8 @@
 //   (i)   |F_i| < tol_force  · F1        for every grain,
 //   (ii)  |T_i| < tol_moment · F1 a      for every grain,
 //   (iii) |σ_αα − Σ_α| < tol_stress · F1/a²  for every stress-controlled axis,
-//   (iv)  E_kin / N < tol_kinetic · F1 a.
+//   (iv)  E_kin / N < tol_kinetic · F1 a, E_kin of the whole grain velocities
+//         (fluctuation v' and the affine field of the moving cell, (M/24) Σ L̇²).
 // (The paper writes F1/a for (iii); a stress needs F1/a².)  Residuals are
 // reported divided by their scale, so each is compared with its tolerance.
 #pragma once

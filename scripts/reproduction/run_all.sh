@@ -25,8 +25,15 @@ run() {  # name recipe [--set ...]
 }
 
 # Sweeps first (many short runs, $jobs at a time), the long N = 4000 cycle last.
+# A failed sweep or run is reported and the others still run; the exit status
+# says whether everything finished.
+failed=()
 for s in reference_seeds table1_phi0 table1_V0 table1_Vm rolling rolling_none finite_size; do
-  "$wetdem" sweep "recipes/sweeps/$s.json" --out "$runs/$s" -j "$jobs"
+  "$wetdem" sweep "recipes/sweeps/$s.json" --out "$runs/$s" -j "$jobs" || failed+=("$s")
 done
-run reference_4000 recipes/reference.json --threads "$jobs"
+run reference_4000 recipes/reference.json --threads "$jobs" || failed+=(reference_4000)
+if [ ${#failed[@]} -gt 0 ]; then
+  echo "run_all: FAILED: ${failed[*]} (see their log.txt / status.csv; run again to resume)" >&2
+  exit 1
+fi
 echo "run_all: done; now scripts/reproduction/plot_all.sh $runs docs/figures"

@@ -70,7 +70,9 @@ class RunContext {
   /// A safe point between steps: writes a checkpoint when one is due (every
   /// few minutes of wall time) or when `force` is true (end of a level).
   virtual void checkpoint_point(bool force = false) = 0;
-  /// Per-level state files (VTK + OVITO) if the recipe asks for them.
+  /// Per-level state files (VTK + OVITO) if the recipe asks for them.  In
+  /// the ParaView collection DIR/states/states.pvd the states are ordered by
+  /// simulated time; label_value (a level index, a step) is informative.
   virtual void write_state(const std::string& stem, double label_value) = 0;
   /// True when the user asked the run to stop (SIGINT/SIGTERM): the protocol
   /// should return at the next safe point after a forced checkpoint.

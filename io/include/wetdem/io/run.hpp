@@ -29,6 +29,10 @@ namespace wetdem::io {
 void build_system(const Recipe& r, System& s, int threads);
 /// Reference scales of a recipe and its system (MODEL.md §1).
 Scales make_scales(const Recipe& r, const System& s);
+/// Asks every protocol stage whether it can work with these scales
+/// (Protocol::validate); a refusal becomes a RecipeError at
+/// /protocol/<k>/<parameter>.  `wetdem check` and Run both call it.
+void validate_stages(const Recipe& r, const Scales& sc);
 
 /// Thrown by checkpoint_point() after the final checkpoint when the user
 /// asked the run to stop (SIGINT/SIGTERM).
