@@ -4,16 +4,28 @@
 # time by name.  Used in-tree (contactlaws/, protocols/) and by out-of-tree
 # modules after find_package(wetdem) (see examples/custom_law).
 #
-# Modules are compiled with WETDEM_SIMD_OPTIONS, which the kernel's hot loops
-# (core/src/system.cpp, neighbour.cpp, velocity_verlet.cpp) use too:
+# Modules are compiled with WETDEM_SIMD_OPTIONS, which the kernel's force loop
+# (core/src/system.cpp) and its other per-grain loops (neighbour.cpp,
+# velocity_verlet.cpp, left to the auto-vectoriser) use too:
 #   -fopenmp-simd        honour `#pragma omp simd` (no OpenMP run time needed);
 #   -fno-math-errno      sqrt need not set errno, so it can be vectorised;
 #   -fno-trapping-math   selects and guarded divisions may be if-converted.
+#   -mtune-ctrl=^use_gather...  (GCC >= 12 on x86 only, when accepted) keeps
+#                        GCC from emitting hardware gathers, slower than
+#                        scalar loads on AMD Zen.
 # None of them changes a floating-point result (no reassociation, no
 # flush-to-zero, signed zeros and NaNs kept); they let a branch-free law loop
 # vectorise (wetdem/contact_batch.hpp).
 if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang|IntelLLVM")
-  set(WETDEM_SIMD_OPTIONS -fopenmp-simd -fno-math-errno -fno-trapping-math -mtune-ctrl=^use_gather_2parts,^use_gather_4parts,^use_gather)
+  set(WETDEM_SIMD_OPTIONS -fopenmp-simd -fno-math-errno -fno-trapping-math)
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_GREATER_EQUAL 12
+     AND CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64|i.86")
+    include(CheckCXXCompilerFlag)
+    check_cxx_compiler_flag("-mtune-ctrl=^use_gather_2parts,^use_gather_4parts,^use_gather" WETDEM_HAS_TUNE_GATHER)
+    if(WETDEM_HAS_TUNE_GATHER)
+      list(APPEND WETDEM_SIMD_OPTIONS "-mtune-ctrl=^use_gather_2parts,^use_gather_4parts,^use_gather")
+    endif()
+  endif()
 else()
   set(WETDEM_SIMD_OPTIONS "")
 endif()

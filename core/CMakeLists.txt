@@ -13,8 +13,9 @@ add_library(wetdem_core SHARED
   src/scales.cpp
 )
 add_library(wetdem::core ALIAS wetdem_core)
-# The force loop, the neighbour list and the integrator are written as simd
-# loops; WETDEM_SIMD_OPTIONS (cmake/WetdemModules.cmake) lets them vectorise.
+# The force loop is written as simd loops; the neighbour list and the
+# integrator are plain per-grain loops.  WETDEM_SIMD_OPTIONS
+# (cmake/WetdemModules.cmake) lets the compiler vectorise all of them.
 set_source_files_properties(src/system.cpp src/neighbour.cpp src/velocity_verlet.cpp
                             PROPERTIES COMPILE_OPTIONS "${WETDEM_SIMD_OPTIONS}")
 target_include_directories(wetdem_core PUBLIC

@@ -172,6 +172,8 @@ int cmd_sweep(const std::vector<std::string>& args) {
     if (vm.count("retry-failed") && previous[v.name].rfind("failed", 0) == 0) {
       std::cerr << "sweep: retrying " << v.name << " from the start\n";
       fs::remove_all(dir / v.name, ec);
+    } else if (previous[v.name].rfind("failed", 0) == 0) {
+      status[v.name] = previous[v.name];  // stays marked until it is launched again
     }
     queue.push_back(&v);
   }

@@ -18,6 +18,18 @@ double max_radius(const Particles& p) {
 
 }  // namespace
 
+void check_finite_positions(const Particles& p) {
+  const std::size_t n = p.size();
+  for (std::size_t k = 0; k < n; ++k)
+    if (!std::isfinite(p.sx[k]) || !std::isfinite(p.sy[k]) || !std::isfinite(p.sz[k])) {
+      std::ostringstream m;
+      m << "grain " << p.id[k] << " has a non-finite position (velocity " << p.vx[k] << ", " << p.vy[k] << ", "
+        << p.vz[k] << " m/s, force " << p.fx[k] << ", " << p.fy[k] << ", " << p.fz[k]
+        << " N): the integration diverged; check the time step and the contact-law parameters";
+      throw SimulationError(m.str());
+    }
+}
+
 bool NeighbourList::needs_rebuild(const Particles& p, const Cell& c) const {
   if (!valid || ref_sx.size() != p.size()) return true;
   const double Lx = c.L[0], Ly = c.L[1], Lz = c.L[2];
@@ -43,16 +55,7 @@ bool NeighbourList::needs_rebuild(const Particles& p, const Cell& c) const {
 
 void NeighbourList::rebuild(Particles& p, const Cell& c, ContactStore& store) {
   const std::size_t n = p.size();
-  // A non-finite position means the dynamics blew up (time step too large,
-  // a law returning NaN): stop here, naming the grain, rather than bin it.
-  for (std::size_t k = 0; k < n; ++k)
-    if (!std::isfinite(p.sx[k]) || !std::isfinite(p.sy[k]) || !std::isfinite(p.sz[k])) {
-      std::ostringstream m;
-      m << "grain " << p.id[k] << " has a non-finite position (velocity " << p.vx[k] << ", " << p.vy[k] << ", "
-        << p.vz[k] << " m/s, force " << p.fx[k] << ", " << p.fy[k] << ", " << p.fz[k]
-        << " N): the integration diverged; check the time step and the contact-law parameters";
-      throw SimulationError(m.str());
-    }
+  check_finite_positions(p);
   // Wrap reduced positions into [0, 1).
   for (auto* s : {&p.sx, &p.sy, &p.sz})
     for (double& x : *s) {

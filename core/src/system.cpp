@@ -5,7 +5,7 @@
 #include <cmath>
 #include <sstream>
 
-#if defined(__AVX512F__) && defined(__AVX512VL__) && defined(__AVX512DQ__)
+#if defined(__AVX512F__) && defined(__AVX512VL__) && defined(__AVX512DQ__) && defined(__AVX512BW__)
 #include <immintrin.h>
 #define WETDEM_AVX512 1
 #if defined(__GNUC__) && !defined(__clang__) && __GNUC__ < 13
@@ -130,8 +130,8 @@ void drop_pair(const Kernel& K, std::size_t p) {
 }
 
 /// 1b. The pairs within reach, in pair order, into the batch arrays (pair, i,
-/// j, branch vector in nx/ny/nz, r² in r, radii), then the padding up to a
-/// multiple of 16 set to pair p0, grain 0; returns their number.
+/// j, branch vector in nx/ny/nz, r² in r, radii); returns their number
+/// (pad_batch() then sets the padding up to a multiple of 16 to pair p0).
 /// Portable version: the reach test (1a) as a simd loop, then a branch-free
 /// scalar compaction (every pair is written, the count advances only for
 /// those within reach).
@@ -594,7 +594,7 @@ void evaluate_chunk(const Kernel& K, const std::vector<LawSlot>& laws, ChunkScra
 #endif
   pad_batch(cs, p0, n);
   // The geometry and the history are computed for whole vectors of pairs, up
-  // to n16, over the padding that compact() set (never used).
+  // to n16, over the padding that pad_batch() set (never used).
   const std::size_t n16 = std::min((n + 15) & ~std::size_t(15), kChunk);
 #if WETDEM_AVX512
   geometry_avx512(K, cs, n16);
@@ -812,6 +812,7 @@ void System::rebuild_pair_indices() {
 
 void System::compute_forces() {
   if (neighbours.needs_rebuild(particles, cell)) {
+    check_finite_positions(particles);  // before the sort bins them
     if (sort_interval > 0 && neighbours.rebuilds() - last_sort >= sort_interval) spatial_sort();
     neighbours.range = interaction_range();
     neighbours.rebuild(particles, cell, contacts);

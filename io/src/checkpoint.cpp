@@ -171,16 +171,35 @@ void load_system(const CheckpointReader& r, System& s) {
   r.get("contacts/shz", k.shz);
   r.get("contacts/state", k.state);
   const std::size_t n_grains = s.particles.size();
+  const std::size_t n_pairs = k.i.size();
+  auto need = [](const char* what, std::size_t got, std::size_t want) {
+    if (got != want)
+      throw std::runtime_error(std::string("checkpoint: ") + what + " has " + std::to_string(got) + " entries, not " +
+                               std::to_string(want) + " (a damaged or foreign checkpoint)");
+  };
+  need("contacts/j", k.j.size(), n_pairs);
+  need("contacts/shx", k.shx.size(), n_pairs);
+  need("contacts/shy", k.shy.size(), n_pairs);
+  need("contacts/shz", k.shz.size(), n_pairs);
+  need("contacts/state", k.state.size(), n_pairs);
   for (std::size_t p = 0; p < k.size(); ++p)
     if (k.i[p] >= n_grains || k.j[p] >= n_grains || k.i[p] >= k.j[p])
       throw std::runtime_error("checkpoint: contact " + std::to_string(p) + " refers to grains outside the system");
   each_pair_result([&](const char* n, const std::vector<double>& v) { r.get(std::string("contacts/") + n, mut(v)); },
                    k);
-  for (std::size_t col = 0; col < k.n_columns(); ++col) r.get("contacts/history/" + k.names[col], k.history[col]);
+  each_pair_result([&](const char* n, const std::vector<double>& v) { need(n, v.size(), n_pairs); }, k);
+  for (std::size_t col = 0; col < k.n_columns(); ++col) {
+    r.get("contacts/history/" + k.names[col], k.history[col]);
+    need(("contacts/history/" + k.names[col]).c_str(), k.history[col].size(), n_pairs);
+  }
   NeighbourList& nl = s.neighbours;
   r.get("neighbours/ref_sx", nl.ref_sx);
   r.get("neighbours/ref_sy", nl.ref_sy);
   r.get("neighbours/ref_sz", nl.ref_sz);
+  const std::size_t n_ref = nl.ref_sx.empty() ? 0 : n_grains;  // empty: the list is rebuilt first
+  need("neighbours/ref_sx", nl.ref_sx.size(), n_ref);
+  need("neighbours/ref_sy", nl.ref_sy.size(), n_ref);
+  need("neighbours/ref_sz", nl.ref_sz.size(), n_ref);
   const json sys = r.get_json("system");
   std::vector<double> values;
   r.get("system/values", values);

@@ -129,7 +129,10 @@ ModuleUse resolve_module(json& j, const std::string& ptr, const std::string& sel
     if (j.contains("module_file")) {
       if (!j["module_file"].is_string()) throw RecipeError(ptr + "/module_file", "must be a path (string)");
       fs::path f = j["module_file"].get<std::string>();
-      if (f.is_relative()) f = base_dir / f;
+      if (f.is_relative()) {
+        f = fs::absolute(base_dir / f);
+        j["module_file"] = f.string();  // resolved recipes carry absolute paths (run.json resumes from elsewhere)
+      }
       u.info = loader.open(f);
       if (u.info.descriptor->kind != kind || u.name != u.info.descriptor->name)
         throw RecipeError(ptr + "/module_file", u.info.file.string() + " is " + to_string(u.info.descriptor->kind) +

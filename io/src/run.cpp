@@ -69,10 +69,13 @@ class CsvTable final : public TableOutput {
   int fd_ = -1;
 };
 
-/// A table name is a plain file name inside the output folder.
+/// A table name is a plain file name inside the output folder, and not one
+/// of the run's own files.
 void check_table_name(const std::string& name) {
   if (name.empty() || name.find('/') != std::string::npos || name == "." || name == ".." || name[0] == '.')
     throw RecipeError("", "output table name '" + name + "' must be a plain file name inside the output folder");
+  for (const char* own : {"run.json", "log.txt", "checkpoint.bin", "checkpoint.bin.tmp", "states"})
+    if (name == own) throw RecipeError("", "output table name '" + name + "' is one of the run's own files");
 }
 
 std::string now_iso() {
@@ -161,10 +164,15 @@ std::unique_ptr<Run> Run::resume(const fs::path& dir, Options opt) {
   const fs::path rj = dir / "run.json";
   if (!fs::exists(rj)) throw RecipeError("", "--resume " + dir.string() + ": no run.json (not a wetdem output folder)");
   json j = json::parse(read_file(rj));
+  std::string identity;
+  if (j.contains("wetdem") && j["wetdem"].is_object() && j["wetdem"].contains("identity") &&
+      j["wetdem"]["identity"].is_string())
+    identity = j["wetdem"]["identity"].get<std::string>();
   Recipe r = parse_recipe(std::move(j), dir);
   r.file = rj;
   opt.out = dir;
   std::unique_ptr<Run> run(new Run(std::move(r), std::move(opt), true));
+  run->stored_identity_ = identity;
   run->load_checkpoint();
   return run;
 }
@@ -185,6 +193,7 @@ void Run::write_run_json() {
   j["wetdem"] = {{"version", WETDEM_VERSION},
                  {"git_revision", WETDEM_GIT_REVISION},
                  {"abi", kAbiVersion},
+                 {"identity", recipe_identity()},  // what the checkpoints must match
                  {"recipe_file", recipe_.file.string()},
                  {"command", opt_.command},
                  {"threads", opt_.threads},
@@ -275,7 +284,13 @@ void Run::load_checkpoint() {
   }
   CheckpointReader r(f);
   const json meta = r.get_json("meta");
-  if (meta.value("recipe", std::string()) != recipe_identity())
+  // The identity is compared as stored when the run started (run.json), so a
+  // newer wetdem that resolves more defaults still resumes an older run.
+  const std::string written = meta.value("recipe", std::string());
+  const std::string expected = stored_identity_.empty() ? recipe_identity() : stored_identity_;
+  if (written.empty())
+    log("resume: " + f.string() + " records no recipe identity (written by an older wetdem): not checked");
+  else if (written != expected)
     throw RecipeError("", f.string() + " was written by another recipe than " + (dir_ / "run.json").string() +
                               ": it cannot be resumed with it (was the folder reused with --overwrite?)");
   load_system(r, system_);
@@ -358,7 +373,7 @@ void Run::write_state(const std::string& stem, double label_value) {
   fs::create_directories(states);
   // The collection's timestep is the simulated time, which grows through the
   // whole run, so states of different stages (aggregated, load_00, ...) never
-  // share a ParaView time step; label_value is informative only.
+  // share a ParaView time step; label_value is not used (the stem names the level).
   (void)label_value;
   if (recipe_.output.vtk) write_vtk_snapshot(states, stem, "states", s.time, v);
   if (recipe_.output.xyz) write_xyz_snapshot(states / (stem + ".xyz"), v);

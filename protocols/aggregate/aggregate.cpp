@@ -41,13 +41,13 @@ class Aggregate final : public Protocol {
         state_file_(p.flag("state_file")) {}
 
   void validate(const Scales& sc) const override {
-    if (v0_abs_ == 0.0 && v0_ratio_ > 0.0 && !(std::isfinite(sc.V_star()) && sc.V_star() > 0.0))
-      throw ParamError("V0_over_V_star",
-                       "needs V* = sqrt(F0 D_r / m) (eq. 3), which needs a capillary law (F0, D_r): give V0 in m/s");
     // The equilibrium scale F1 = max(F0, P a^2) is 0 at fixed cell without F0.
     if (!(std::isfinite(sc.F0) && sc.F0 > 0.0))
       throw ParamError("tol_force", "the equilibrium criterion of a fixed cell is relative to F0 (MODEL.md 5), "
                                     "which needs a capillary law or /scales/F0");
+    if (v0_abs_ == 0.0 && v0_ratio_ > 0.0 && !(std::isfinite(sc.V_star()) && sc.V_star() > 0.0))
+      throw ParamError("V0_over_V_star",
+                       "needs V* = sqrt(F0 D_r / m) (eq. 3), which needs a capillary law (D_r): give V0 in m/s");
   }
 
   void run(RunContext& ctx) override {

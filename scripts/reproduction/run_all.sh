@@ -18,7 +18,7 @@ run() {  # name recipe [--set ...]
   local name=$1 recipe=$2; shift 2
   if [ -f "$runs/$name/run.json" ]; then
     grep -q "finished:" "$runs/$name/log.txt" 2>/dev/null && { echo "run_all: $name done"; return 0; }
-    "$wetdem" run --resume "$runs/$name" -q
+    "$wetdem" run --resume "$runs/$name" -q --threads "$jobs"
   else
     "$wetdem" run "$recipe" --out "$runs/$name" -q "$@"
   fi

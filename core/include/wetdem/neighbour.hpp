@@ -24,6 +24,10 @@
 
 namespace wetdem {
 
+/// Throws SimulationError naming the first grain whose reduced position is
+/// not finite (a diverged integration), before anything bins positions.
+void check_finite_positions(const Particles& p);
+
 class NeighbourList {
  public:
   double skin = 0.0;   ///< (m)

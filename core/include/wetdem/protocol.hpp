@@ -72,7 +72,8 @@ class RunContext {
   virtual void checkpoint_point(bool force = false) = 0;
   /// Per-level state files (VTK + OVITO) if the recipe asks for them.  In
   /// the ParaView collection DIR/states/states.pvd the states are ordered by
-  /// simulated time; label_value (a level index, a step) is informative.
+  /// simulated time (each file also records time and step); label_value (a
+  /// level index, a step) is not used by the current run driver.
   virtual void write_state(const std::string& stem, double label_value) = 0;
   /// True when the user asked the run to stop (SIGINT/SIGTERM): the protocol
   /// should return at the next safe point after a forced checkpoint.
