@@ -41,6 +41,17 @@ include(cmake/WetdemModules.cmake)
 execute_process(COMMAND git describe --always --dirty --abbrev=12
                 WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} OUTPUT_VARIABLE WETDEM_GIT_REVISION
                 OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+# Re-run the configuration when the checkout changes (commit, checkout, add),
+# so that a rebuild never records a stale revision.
+execute_process(COMMAND git rev-parse --absolute-git-dir WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
+                OUTPUT_VARIABLE wetdem_git_dir OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+if(wetdem_git_dir)
+  foreach(f HEAD index logs/HEAD)
+    if(EXISTS "${wetdem_git_dir}/${f}")
+      set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS "${wetdem_git_dir}/${f}")
+    endif()
+  endforeach()
+endif()
 if(NOT WETDEM_GIT_REVISION)
   set(WETDEM_GIT_REVISION "unknown")
 endif()
