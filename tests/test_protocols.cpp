@@ -11,7 +11,9 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <string>
 #include <thread>
+#include <vector>
 
 #include "cli.hpp"
 #include "memory_context.hpp"
@@ -288,22 +290,34 @@ TEST(Compress, KilledCycleResumesToTheSameCurve) {
   const std::string bin = WETDEM_TEST_BINARY;
   auto ref = test::wetdem_cli("run " + (d / "cycle.json").string() + " --out " + (d / "ref").string() + " -q");
   ASSERT_EQ(ref.status, 0) << ref.output;
-  const pid_t pid = fork();
-  if (pid == 0) {
-    unsetenv("WETDEM_MODULE_PATH");
-    execl(bin.c_str(), bin.c_str(), "run", (d / "cycle.json").c_str(), "--out", (d / "cut").c_str(), "-q",
-          (char*)nullptr);
-    _exit(127);
-  }
-  for (int k = 0; k < 60000; ++k) {  // until 3 levels are written
-    std::this_thread::sleep_for(std::chrono::milliseconds(2));
-    const std::string c = fs::exists(d / "cut/curve.csv") ? test::read_text(d / "cut/curve.csv") : "";
-    if (std::count(c.begin(), c.end(), '\n') >= 4) break;
-  }
-  kill(pid, SIGKILL);
-  int st = 0;
-  waitpid(pid, &st, 0);
-  ASSERT_TRUE(WIFSIGNALED(st)) << "the cycle ended before it could be killed";
+  // Starts `wetdem run ARGS...`, kills it (SIGKILL) once `table` in the cut
+  // run has at least `lines` lines; returns whether it was still running.
+  auto run_and_kill = [&](std::vector<std::string> args, const char* table, long lines) {
+    const pid_t pid = fork();
+    if (pid == 0) {
+      unsetenv("WETDEM_MODULE_PATH");
+      std::vector<char*> argv{const_cast<char*>(bin.c_str())};
+      for (auto& a : args) argv.push_back(a.data());
+      argv.push_back(nullptr);
+      execv(bin.c_str(), argv.data());
+      _exit(127);
+    }
+    for (int k = 0; k < 60000; ++k) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+      const std::string c = fs::exists(d / "cut" / table) ? test::read_text(d / "cut" / table) : "";
+      if (std::count(c.begin(), c.end(), '\n') >= lines) break;
+    }
+    kill(pid, SIGKILL);
+    int st = 0;
+    waitpid(pid, &st, 0);
+    return WIFSIGNALED(st);
+  };
+  // Killed once during the aggregation, then again after 3 levels of the compression.
+  EXPECT_TRUE(run_and_kill({"run", (d / "cycle.json").string(), "--out", (d / "cut").string(), "-q"},
+                           "aggregation.csv", 40))
+      << "the aggregation ended before it could be killed";
+  ASSERT_TRUE(run_and_kill({"run", "--resume", (d / "cut").string(), "-q"}, "curve.csv", 4))
+      << "the cycle ended before it could be killed";
   auto res = test::wetdem_cli("run --resume " + (d / "cut").string() + " -q");
   ASSERT_EQ(res.status, 0) << res.output;
   EXPECT_EQ(curve_without_wall_time(d / "cut/curve.csv"), curve_without_wall_time(d / "ref/curve.csv"));
