@@ -2,7 +2,8 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-add_library(wetdem_test_support STATIC support/test_support.cpp support/cli.cpp support/memory_context.cpp)
+add_library(wetdem_test_support STATIC support/test_support.cpp support/cli.cpp support/memory_context.cpp
+            support/glass_packing.cpp)
 target_include_directories(wetdem_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
 target_link_libraries(wetdem_test_support PUBLIC wetdem_io GTest::gtest)
 target_compile_definitions(wetdem_test_support PUBLIC

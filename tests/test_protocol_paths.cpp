@@ -5,6 +5,7 @@
 
 #include <cmath>
 
+#include "glass_packing.hpp"
 #include "memory_context.hpp"
 #include "test_support.hpp"
 
@@ -13,38 +14,11 @@ using nlohmann::json;
 
 namespace {
 
-const double kA = 1.1e-4, kGamma = 0.0727, kVm = 1e-3 * kA * kA * kA;
-
-Scales glass_scales() {
-  Scales sc;
-  sc.a = kA;
-  sc.rho = 2500;
-  sc.m_a = sc.rho * M_PI * kA * kA * kA / 6;
-  sc.F0 = M_PI * kA * kGamma;
-  sc.D_r = std::cbrt(kVm);
-  sc.E = 7e10;
-  sc.nu = 0.3;
-  sc.K_N = NAN;
-  return sc;
-}
-
-void glass_system(System& s, std::size_t n) {
-  std::vector<test::Grain> g(n, test::Grain{{0, 0, 0}, 0.5 * kA});
-  test::setup(s, {1, 1, 1}, g,
-              {{"hertz", {{"E", 7e10}, {"nu", 0.3}}},
-               {"mindlin", {{"nu", 0.3}, {"mu", 0.3}}},
-               {"viscous", {{"zeta", 0.98}, {"zeta_roll", 1e-3}}},
-               {"capillary_maugis", {{"V_m", kVm}, {"gamma", kGamma}}}},
-              2500.0, 0.2 * kA);
-  s.time_step = TimeStepPolicy{0.0, 0.1, 1e-8};
-  s.dt = 1e-8;
-}
-
-const json kLoose = {{"tol_force", 1e-3}, {"tol_moment", 1e-3}, {"tol_stress", 1e-3}, {"tol_kinetic", 1e-6}};
-json with(json base, const json& more) {
-  for (auto it = more.begin(); it != more.end(); ++it) base[it.key()] = it.value();
-  return base;
-}
+using test::glass_scales;
+using test::glass_system;
+using test::kA;
+using test::kLoose;
+using test::with;
 
 }  // namespace
 

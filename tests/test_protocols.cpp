@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "cli.hpp"
+#include "glass_packing.hpp"
 #include "memory_context.hpp"
 #include "support/equilibrium.hpp"
 #include "test_support.hpp"
@@ -107,42 +108,12 @@ TEST(EquilibriumCriterion, ForceScaleIsTheLargerOfF0AndPa2) {
 
 // ---------------------------------------------------------------- full cycle
 
-const double kA = 1.1e-4, kGamma = 0.0727, kVm = 1e-3 * kA * kA * kA;
-
-std::vector<std::pair<std::string, json>> reference_laws(double zeta_roll) {
-  return {{"hertz", {{"E", 7e10}, {"nu", 0.3}}},
-          {"mindlin", {{"nu", 0.3}, {"mu", 0.3}}},
-          {"viscous", {{"zeta", 0.98}, {"zeta_roll", zeta_roll}}},
-          {"capillary_maugis", {{"V_m", kVm}, {"gamma", kGamma}}}};
-}
-
-Scales glass_scales() {
-  Scales sc;
-  sc.a = kA;
-  sc.rho = 2500;
-  sc.m_a = sc.rho * M_PI * kA * kA * kA / 6;
-  sc.F0 = M_PI * kA * kGamma;
-  sc.D_r = std::cbrt(kVm);
-  sc.E = 7e10;
-  sc.nu = 0.3;
-  sc.K_N = NAN;
-  return sc;
-}
-
-void glass_system(System& s, std::size_t n) {
-  std::vector<test::Grain> g(n, test::Grain{{0, 0, 0}, 0.5 * kA});
-  test::setup(s, {1, 1, 1}, g, reference_laws(1e-3), 2500.0, 0.2 * kA);
-  s.time_step = TimeStepPolicy{0.0, 0.1, 1e-8};
-  s.dt = 1e-8;
-  s.sort_interval = 20;
-}
-
-const json kLoose = {{"tol_force", 1e-3}, {"tol_moment", 1e-3}, {"tol_stress", 1e-3}, {"tol_kinetic", 1e-6}};
-
-json with(json base, const json& more) {
-  for (auto it = more.begin(); it != more.end(); ++it) base[it.key()] = it.value();
-  return base;
-}
+using test::glass_scales;
+using test::glass_system;
+using test::kA;
+using test::kLoose;
+using test::reference_laws;
+using test::with;
 
 /// Prepares, aggregates and compresses 100 glass beads (P* 0.01 → 100 → 0.01, ×10 per level).
 class SmallCycle : public ::testing::Test {
