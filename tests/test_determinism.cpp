@@ -74,6 +74,43 @@ TEST(Determinism, TwoRunsGiveTheSameBits) {
   expect_identical(a, b);
 }
 
+/// The AVX-512 reach test and geometry (built with -march=native on a CPU
+/// that has them) and the portable phases must give the same bits, pair for
+/// pair: Hertz–Mindlin, damping and menisci beyond contact (reach > 0), on a
+/// moving cell, over several neighbour rebuilds and a spatial sort.
+TEST(Determinism, VectorAndPortableForcePathsGiveTheSameBits) {
+  if (!System::vector_path_compiled()) GTEST_SKIP() << "this build has no AVX-512 force path";
+  auto build = [](System& s, bool vector_path) {
+    auto g = test::random_grains(1200, 13.0, 0.4, 0.6, 21, false);
+    Rng rng(5);
+    for (auto& q : g) {
+      q.v = {rng.normal(), rng.normal(), rng.normal()};
+      q.w = {rng.normal(), rng.normal(), rng.normal()};
+    }
+    test::setup(s, {13, 13, 13}, g,
+                {{"hertz", {{"E", 1e5}, {"nu", 0.3}}}, {"mindlin", {{"nu", 0.3}, {"mu", 0.3}}},
+                 {"viscous", {{"zeta", 0.1}, {"zeta_roll", 0.01}}}, {"capillary_maugis", {{"V_m", 1e-3}, {"gamma", 1.0}}}},
+                1.0, 0.2);
+    s.max_overlap_fraction = 1.0;
+    s.sort_interval = 2;
+    s.dt = 2e-3;
+    s.cell.set_isotropic_pressure(1.0);
+    s.cell.mass = 10.0;
+    s.vector_path = vector_path;
+  };
+  System a, b;
+  build(a, true);
+  build(b, false);
+  run(a, 400);
+  run(b, 400);
+  ASSERT_GT(a.neighbours.rebuilds(), 2);
+  ASSERT_GT(a.counts().touching, 100u);
+  ASSERT_GT(a.counts().distant, 10u);
+  expect_identical(a, b);
+  EXPECT_TRUE(same_bits(a.contacts.fx, b.contacts.fx) && same_bits(a.contacts.fn, b.contacts.fn))
+      << "pair forces differ";
+}
+
 namespace {
 
 /// A recipe with 1000 grains running long enough to be interrupted.

@@ -50,6 +50,7 @@ struct Kernel {
   double *Cfx, *Cfy, *Cfz, *Cfn, *Ctix, *Ctiy, *Ctiz, *Ctjx, *Ctjy, *Ctjz;
   // cell and step
   double L0, L1, L2, e0, e1, e2, range, dt;
+  bool vector_path;  // System::vector_path and compiled in
 };
 
 /// One batch-local history column (contact_batch.hpp: hist[c][k]).
@@ -586,21 +587,26 @@ void evaluate_chunk(const Kernel& K, const std::vector<LawSlot>& laws, ChunkScra
                     detail::ChunkResult& out) {
   const std::size_t p0 = chunk * kChunk;
   const std::size_t m = std::min(kChunk, K.npairs - p0);
+  std::size_t n;
 #if WETDEM_AVX512
-  const std::size_t n = reach_compact_avx512(K, cs, p0, m);
-#else
-  reach_test(K, cs, p0, m);
-  const std::size_t n = compact(K, cs, p0, m);
+  if (K.vector_path) {
+    n = reach_compact_avx512(K, cs, p0, m);
+  } else
 #endif
+  {
+    reach_test(K, cs, p0, m);
+    n = compact(K, cs, p0, m);
+  }
   pad_batch(cs, p0, n);
   // The geometry and the history are computed for whole vectors of pairs, up
   // to n16, over the padding that pad_batch() set (never used).
   const std::size_t n16 = std::min((n + 15) & ~std::size_t(15), kChunk);
 #if WETDEM_AVX512
-  geometry_avx512(K, cs, n16);
-#else
-  geometry(K, cs, n16);
+  if (K.vector_path)
+    geometry_avx512(K, cs, n16);
+  else
 #endif
+    geometry(K, cs, n16);
   if (n > 0 && !laws.empty()) {
     load_history(K, cs, n16);
     cs.batch.n = n;
@@ -620,6 +626,14 @@ void evaluate_chunk(const Kernel& K, const std::vector<LawSlot>& laws, ChunkScra
 }  // namespace
 
 System::System() = default;
+
+bool System::vector_path_compiled() {
+#if WETDEM_AVX512
+  return true;
+#else
+  return false;
+#endif
+}
 System::~System() = default;
 
 void check_composition(const std::vector<LawSlot>& laws) {
@@ -843,7 +857,8 @@ void System::compute_forces() {
                  hist_cols_.data(), ncol, C.size(),
                  C.fx.data(), C.fy.data(), C.fz.data(), C.fn.data(), C.tix.data(), C.tiy.data(), C.tiz.data(),
                  C.tjx.data(), C.tjy.data(), C.tjz.data(),
-                 cell.L[0], cell.L[1], cell.L[2], cell.rate(0), cell.rate(1), cell.rate(2), neighbours.range, dt};
+                 cell.L[0], cell.L[1], cell.L[2], cell.rate(0), cell.rate(1), cell.rate(2), neighbours.range, dt,
+                 vector_path && vector_path_compiled()};
   const long nc = static_cast<long>(nchunks);
   // One team for the whole evaluation: chunks (static schedule, fixed
   // boundaries), then the per-grain gather after the implicit barrier.

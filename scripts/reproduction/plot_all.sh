@@ -7,6 +7,7 @@
 #   reference_4000/curve.csv            one reference cycle at N = 4000
 #   reference_seeds/results.csv         5 samples at N = 1000 (sweep)
 #   table1_V0/ table1_Vm/ table1_phi0/ rolling/ rolling_none/ finite_size/   (sweeps)
+#   n300_table1_V0/ ... n300_rolling_none/   (the same sweeps at N = 300, recipes/sweeps/n300/)
 # Missing folders are skipped with a note.  Needs gnuplot and awk.
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
@@ -34,11 +35,6 @@ for sweep in table1_V0:variant_set table1_Vm:variant_set table1_phi0:phi0 rollin
 done
 
 # ---- figures ----------------------------------------------------------------
-# gnuplot helpers: one series per group value of a stats table
-series() {  # stats.csv group_value ycol label style
-  printf "'%s' using (strcol(1) eq '%s' && strcol(2) eq 'load' ? \$4 : NaN):%s title '%s' with linespoints %s, " "$1" "$2" "$3" "$4" "$5"
-}
-
 plot() {  # png title xlabel ylabel plot-commands
   gnuplot <<GP
 set terminal pngcairo size 1000,700 font ",12"
@@ -74,21 +70,35 @@ if [ -f "$runs/reference_4000/curve.csv" ]; then
   plot "$out/fig3_z_vs_Pstar.png" "Fig. 3: coordination numbers, reference case (N = 4000)" "P*" "z, zc, zd" "${cmd%, }"
 fi
 
-sweep_figure() {  # name title ycol ylabel png
-  local s="$out/$1_stats.csv"
-  [ -f "$s" ] || return 0
-  local cmd="" groups
-  groups=$(awk -F, 'NR > 1 && !seen[$1]++ { print $1 }' "$s")
-  while IFS= read -r g; do cmd+=$(series "$s" "$g" "$3" "$g" "pt 7"); done <<< "$groups"
-  plot "$5" "$2" "P*" "$4" "${cmd%, }"
-}
-sweep_figure table1_phi0 "Fig. 4: effect of phi0 (loading)" 6 e "$out/fig4_e_phi0.png"
-sweep_figure table1_phi0 "Fig. 4: zc vs P*, effect of phi0" 12 zc "$out/fig4_zc_phi0.png"
-sweep_figure table1_V0 "Fig. 5: effect of V0/V* (loading)" 6 e "$out/fig5_e_V0.png"
-sweep_figure table1_V0 "Fig. 5: zc vs P*, effect of V0/V*" 12 zc "$out/fig5_zc_V0.png"
-sweep_figure table1_Vm "Fig. 6: effect of V_m/a^3 on e (loading)" 6 e "$out/fig6_e_Vm.png"
-sweep_figure table1_Vm "Fig. 6: zd vs P*, effect of V_m/a^3" 14 zd "$out/fig6_zd_Vm.png"
-sweep_figure rolling "Fig. 7: rolling resistance, e" 6 e "$out/fig7_e_rr.png"
-sweep_figure rolling_none "Fig. 7 (comparison): linear contacts without RR, e" 6 e "$out/fig7_e_norr.png"
-sweep_figure finite_size "Finite size: reference case at several N" 6 e "$out/finite_size_e.png"
+# Figs. 4-7 and the finite-size check: one e figure, one zc/zd figure and one
+# summary table per sweep (plot_sweep.sh), for the N = 1000 sweeps of
+# run_all.sh and for the N = 300 ones of recipes/sweeps/n300/ (folders n300_*).
+for spec in "table1_phi0:fig4_phi0:Fig. 4, effect of phi0" "table1_V0:fig5_V0:Fig. 5, effect of V0/V*" \
+            "table1_Vm:fig6_Vm:Fig. 6, effect of V_m/a^3" "rolling:fig7_rr:Fig. 7, linear contacts with RR" \
+            "rolling_none:fig7_norr:Fig. 7, linear contacts without RR" "finite_size:finite_size:Finite size"; do
+  IFS=: read -r name fig title <<< "$spec"
+  for prefix in "" n300_; do
+    [ -f "$runs/$prefix$name/status.csv" ] || { echo "plot_all: skipping, no $runs/$prefix$name"; continue; }
+    suffix=""; tag=""
+    [ -n "$prefix" ] && { suffix=_N300; tag=" (N = 300)"; }
+    extra=()
+    # N = 300: the reference value of V0/V* and V_m/a^3 is the phi0 = 0.3 run
+    ref="$runs/n300_table1_phi0/phi0=0.3,seed=1"
+    if [ -n "$prefix" ] && [ -s "$ref/curve.csv" ]; then
+      [ "$name" = table1_V0 ] && extra=("V0_over_V_star=0.2041::$ref")
+      [ "$name" = table1_Vm ] && extra=("Vm_over_a3=0.001::$ref")
+    fi
+    "$here/plot_sweep.sh" "$runs/$prefix$name" "$out/$fig$suffix" "$title$tag" "${extra[@]}" || true
+  done
+done
+# Fig. 7 with and without RR in one figure (the finished variants of both sweeps).
+for prefix in "" n300_; do
+  [ -f "$runs/${prefix}rolling/status.csv" ] && [ -f "$runs/${prefix}rolling_none/status.csv" ] || continue
+  suffix=""; [ -n "$prefix" ] && suffix=_N300
+  extra=()
+  for d in "$runs/${prefix}rolling_none"/*/; do
+    [ -s "$d/curve.csv" ] && grep -q "finished:" "$d/log.txt" 2>/dev/null && { v=$(basename "$d"); extra+=("${v%,seed=*}::${d%/}"); }
+  done
+  "$here/plot_sweep.sh" "$runs/${prefix}rolling" "$out/fig7_rr_vs_norr$suffix" "Fig. 7, with and without RR${suffix:+ (N = 300)}" "${extra[@]}" || true
+done
 echo "plot_all: figures in $out"

@@ -28,6 +28,11 @@ run() {  # name recipe [--set ...]
 # A failed sweep or run is reported and the others still run; the exit status
 # says whether everything finished.
 failed=()
+# The Table 1 and rolling sweeps at N = 300 (recipes/sweeps/n300/): what
+# Figs. 4-7 of docs/reproduction.md show today (about 2 h on 2 cores).
+for s in table1_phi0 table1_V0 table1_Vm rolling rolling_none; do
+  "$wetdem" sweep "recipes/sweeps/n300/$s.json" --out "$runs/n300_$s" -j "$jobs" || failed+=("n300_$s")
+done
 for s in reference_seeds table1_phi0 table1_V0 table1_Vm rolling rolling_none finite_size; do
   "$wetdem" sweep "recipes/sweeps/$s.json" --out "$runs/$s" -j "$jobs" || failed+=("$s")
 done

@@ -99,6 +99,11 @@ class System {
   double max_overlap_fraction = 0.25;
   /// Number of threads for the force loop (1 = serial).
   int threads = 1;
+  /// Use the AVX-512 reach test and geometry when the build has them
+  /// (vector_path_compiled()); false runs the portable phases, which give
+  /// bitwise the same forces (tests/test_force_paths.cpp compares them).
+  bool vector_path = true;
+  static bool vector_path_compiled();
   /// Grains are renumbered in spatial (cell-list) order every this many
   /// neighbour rebuilds, for cache locality (0 = never).  Stable ids are kept
   /// in Particles::id; indices are not stable across steps.
