@@ -104,6 +104,13 @@ TEST(Sweep, RunsTwoAtATimeResumesWithoutRedoingAndGathersOneTable) {
 
   // An interrupted sweep: one variant lost its result; the others are not redone.
   const std::string kept = test::read_text(d / "out/mu=0.1/dynamics.csv");
+  const std::string status = test::read_text(d / "out/status.csv");
+  const auto row = [](const std::string& text, const std::string& v) {
+    const auto p = text.find("\"" + v + "\",");
+    return p == std::string::npos ? std::string() : text.substr(p, text.find('\n', p) - p);
+  };
+  ASSERT_NE(row(status, "mu=0.1").find("done,"), std::string::npos) << status;
+  ASSERT_GT(row(status, "mu=0.1").size(), std::string("\"mu=0.1\",done,").size()) << "a wall time: " << status;
   fs::remove_all(d / "out/mu=0.3");
   r = test::wetdem_cli(cmd);
   ASSERT_EQ(r.status, 0) << r.output;
@@ -111,6 +118,8 @@ TEST(Sweep, RunsTwoAtATimeResumesWithoutRedoingAndGathersOneTable) {
   EXPECT_EQ(test::read_text(d / "out/mu=0.1/dynamics.csv"), kept);
   EXPECT_TRUE(fs::exists(d / "out/mu=0.3/DONE"));
   EXPECT_EQ(test::read_text(d / "out/results.csv"), table) << "same results after the resume";
+  EXPECT_EQ(row(test::read_text(d / "out/status.csv"), "mu=0.1"), row(status, "mu=0.1"))
+      << "the wall time of a variant done before the resume is kept";
 
   // A different sweep into the same folder is refused.
   test::write_text(d / "other.json", R"({"recipe": "recipe.json", "grid": {"/contact_laws/0/mu": [0.4]}})");

@@ -160,8 +160,17 @@ int cmd_sweep(const std::vector<std::string>& args) {
     std::getline(in, line);
     while (std::getline(in, line)) {
       const auto q = line.rfind("\",");
-      if (line.size() > 2 && line[0] == '"' && q != std::string::npos)
-        previous[line.substr(1, q - 1)] = line.substr(q + 2, line.find(',', q + 2) - q - 2);
+      if (line.size() < 3 || line[0] != '"' || q == std::string::npos) continue;
+      const std::string name = line.substr(1, q - 1);
+      const auto c = line.find(',', q + 2);
+      previous[name] = line.substr(q + 2, c - q - 2);
+      // wall_s adds up over the invocations that ran the variant
+      if (c != std::string::npos && c + 1 < line.size()) {
+        try {
+          wall[name] = std::stod(line.substr(c + 1));
+        } catch (const std::exception&) {
+        }
+      }
     }
   }
   for (const auto& v : s.variants) {
@@ -172,6 +181,7 @@ int cmd_sweep(const std::vector<std::string>& args) {
     if (vm.count("retry-failed") && previous[v.name].rfind("failed", 0) == 0) {
       std::cerr << "sweep: retrying " << v.name << " from the start\n";
       fs::remove_all(dir / v.name, ec);
+      wall.erase(v.name);
     } else if (previous[v.name].rfind("failed", 0) == 0) {
       status[v.name] = previous[v.name];  // stays marked until it is launched again
     }

@@ -35,7 +35,7 @@ for sweep in table1_V0:variant_set table1_Vm:variant_set table1_phi0:phi0 rollin
 done
 
 # ---- figures ----------------------------------------------------------------
-plot() {  # png title xlabel ylabel plot-commands
+plot() {  # png title xlabel ylabel plot-commands [key placement]
   gnuplot <<GP
 set terminal pngcairo size 1000,700 font ",12"
 set output '$1'
@@ -46,7 +46,7 @@ set ylabel "$4"
 set logscale x
 set format x "10^{%L}"
 set grid
-set key inside top right box opaque
+set key ${6:-inside top right} box opaque
 plot $5
 GP
 }
@@ -68,6 +68,15 @@ if [ -f "$runs/reference_4000/curve.csv" ]; then
   done
   [ -f "$out/reference_seeds_stats.csv" ] && cmd+="'$out/reference_seeds_stats.csv' using (strcol(2) eq 'load' ? \$4 : NaN):10:11 title 'z, N = 1000 (mean ± s.d.)' with yerrorbars pt 5, "
   plot "$out/fig3_z_vs_Pstar.png" "Fig. 3: coordination numbers, reference case (N = 4000)" "P*" "z, zc, zd" "${cmd%, }"
+elif [ -f "$out/reference_seeds_stats.csv" ]; then
+  f="$out/reference_seeds_stats.csv"
+  cmd=""
+  for c in 10:z 12:zc 14:zd; do
+    n=${c%%:*}; l=${c##*:}
+    cmd+="'$f' using (strcol(2) eq 'load' ? \$4 : NaN):$n:$((n + 1)) title '$l, loading' with yerrorlines pt 7, "
+    cmd+="'$f' using (strcol(2) eq 'unload' ? \$4 : NaN):$n:$((n + 1)) title '$l, unloading' with yerrorlines dt 2 pt 6, "
+  done
+  plot "$out/fig3_z_vs_Pstar.png" "Fig. 3: coordination numbers, reference case, N = 1000 (mean ± s.d. of the samples)" "P*" "z, zc, zd" "${cmd%, }" "inside left center"
 fi
 
 # Figs. 4-7 and the finite-size check: one e figure, one zc/zd figure and one
