@@ -23,12 +23,13 @@ mkdir -p "$(dirname "$out")"
 summary="${out}_summary.csv" e_cmd="" z_cmd="" header=1 c=0
 : > "$summary"
 add() {  # label curve.csv
-  local label=$1 f=$2
+  local f=$2 label
   c=$((c + 1))
-  awk -F, -v label="$label" -v header=$header -f "$here/summary.awk" "$f" >> "$summary"; header=0
-  e_cmd+="'$f' using (strcol(1) eq 'load' ? \$3 : NaN):5 title '$label' with linespoints lc $c pt 7 lw 2, "
+  awk -F, -v label="$1" -v header=$header -f "$here/summary.awk" "$f" >> "$summary"; header=0
+  label=$(sed -e 's#V0_over_V_star#V0/V*#' -e 's#Vm_over_a3#Vm/a^3#' <<< "$1")
+  e_cmd+="'$f' using (strcol(1) eq 'load' ? \$3 : NaN):5 title '$label' noenhanced with linespoints lc $c pt 7 lw 2, "
   e_cmd+="'$f' using (strcol(1) eq 'unload' ? \$3 : NaN):5 notitle with linespoints lc $c pt 6 dt 2, "
-  z_cmd+="'$f' using (strcol(1) eq 'load' ? \$3 : NaN):8 title '$label' with linespoints lc $c pt 7 lw 2, "
+  z_cmd+="'$f' using (strcol(1) eq 'load' ? \$3 : NaN):8 title '$label' noenhanced with linespoints lc $c pt 7 lw 2, "
   z_cmd+="'$f' using (strcol(1) eq 'unload' ? \$3 : NaN):8 notitle with linespoints lc $c pt 6 lw 1, "
   z_cmd+="'$f' using (strcol(1) eq 'load' ? \$3 : NaN):9 notitle with linespoints lc $c pt 5 dt 2 lw 2, "
   z_cmd+="'$f' using (strcol(1) eq 'unload' ? \$3 : NaN):9 notitle with linespoints lc $c pt 4 dt 2, "
