@@ -174,6 +174,7 @@ int cmd_sweep(const std::vector<std::string>& args) {
     }
   }
   for (const auto& v : s.variants) {
+    if (!fs::exists(dir / v.name / "run.json")) wall.erase(v.name);  // starts afresh
     if (fs::exists(dir / v.name / "DONE")) {
       status[v.name] = "done";
       continue;

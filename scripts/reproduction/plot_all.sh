@@ -93,11 +93,11 @@ for spec in "table1_phi0:fig4_phi0:Fig. 4, effect of phi0" "table1_V0:fig5_V0:Fi
     extra=()
     # N = 300: the reference value of V0/V* and V_m/a^3 is the phi0 = 0.3 run
     ref="$runs/n300_table1_phi0/phi0=0.3,seed=1"
-    if [ -n "$prefix" ] && [ -s "$ref/curve.csv" ]; then
+    if [ -n "$prefix" ] && grep -q "finished:" "$ref/log.txt" 2>/dev/null; then
       [ "$name" = table1_V0 ] && extra=("V0_over_V_star=0.2041::$ref")
       [ "$name" = table1_Vm ] && extra=("Vm_over_a3=0.001::$ref")
     fi
-    "$here/plot_sweep.sh" "$runs/$prefix$name" "$out/$fig$suffix" "$title$tag" "${extra[@]}" || true
+    "$here/plot_sweep.sh" "$runs/$prefix$name" "$out/$fig$suffix" "$title$tag" ${extra[@]+"${extra[@]}"} || true
   done
 done
 # Fig. 7 with and without RR in one figure (the finished variants of both sweeps).
@@ -108,6 +108,6 @@ for prefix in "" n300_; do
   for d in "$runs/${prefix}rolling_none"/*/; do
     [ -s "$d/curve.csv" ] && grep -q "finished:" "$d/log.txt" 2>/dev/null && { v=$(basename "$d"); extra+=("${v%,seed=*}::${d%/}"); }
   done
-  "$here/plot_sweep.sh" "$runs/${prefix}rolling" "$out/fig7_rr_vs_norr$suffix" "Fig. 7, with and without RR${suffix:+ (N = 300)}" "${extra[@]}" || true
+  "$here/plot_sweep.sh" "$runs/${prefix}rolling" "$out/fig7_rr_vs_norr$suffix" "Fig. 7, with and without RR${suffix:+ (N = 300)}" ${extra[@]+"${extra[@]}"} || true
 done
 echo "plot_all: figures in $out"

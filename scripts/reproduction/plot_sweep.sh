@@ -24,6 +24,7 @@ summary="${out}_summary.csv" e_cmd="" z_cmd="" header=1 c=0
 : > "$summary"
 add() {  # label curve.csv
   local f=$2 label
+  case $f in /* | ./*) ;; *) f=./$f ;; esac  # awk would take a=b/curve.csv for an assignment
   c=$((c + 1))
   awk -F, -v label="$1" -v header=$header -f "$here/summary.awk" "$f" >> "$summary"; header=0
   label=$(sed -e 's#V0_over_V_star#V0/V*#' -e 's#Vm_over_a3#Vm/a^3#' <<< "$1")

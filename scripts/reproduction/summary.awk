@@ -32,7 +32,9 @@ END {
   b = (n > 1 && d > 0) ? (n * sxy - sx * sy) / d : "nan"
   a = (n > 1 && d > 0) ? (sy - b * sx) / n : "nan"
   v = "%.3f"
-  printf "%s," v "," v "," v ",%s", label, e0, zc0, zd0, (collapsed ? sprintf("%.3g", pcol) : "none")
+  q = label; gsub(/"/, "\"\"", q)  # quoted: variant names may hold commas
+  if (started) printf "\"%s\"," v "," v "," v ",%s", q, e0, zc0, zd0, (collapsed ? sprintf("%.3g", pcol) : "none")
+  else printf "\"%s\",,,,", q
   for (k = 1; k <= 4; k++) printf ",%s", (k in Eq) ? sprintf(v, Eq[k]) : ""
   printf ",%s", (pend != "") ? sprintf(v, eend) : ""
   printf ",%s,%s", (2 in ZCq) ? sprintf(v, ZCq[2]) : "", (2 in ZDq) ? sprintf(v, ZDq[2]) : ""

@@ -101,7 +101,7 @@ class System {
   int threads = 1;
   /// Use the AVX-512 reach test and geometry when the build has them
   /// (vector_path_compiled()); false runs the portable phases, which give
-  /// bitwise the same forces (tests/test_force_paths.cpp compares them).
+  /// bitwise the same forces (tests/test_determinism.cpp compares them).
   bool vector_path = true;
   static bool vector_path_compiled();
   /// Grains are renumbered in spatial (cell-list) order every this many
