@@ -3,6 +3,14 @@
 // variants; one table of all results.
 #include <gtest/gtest.h>
 
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <thread>
+
 #include <nlohmann/json.hpp>
 
 #include "cli.hpp"
@@ -126,4 +134,44 @@ TEST(Sweep, RunsTwoAtATimeResumesWithoutRedoingAndGathersOneTable) {
   r = test::wetdem_cli("sweep " + (d / "other.json").string() + " --out " + (d / "out").string());
   EXPECT_EQ(r.status, 2);
   EXPECT_HAS(r.output, "holds another sweep");
+}
+
+// SIGTERM sent to the sweep alone (not to its process group, as a batch
+// system or `kill PID` does) reaches the running variants at once: they
+// checkpoint and stop, and the sweep exits with status 3 (resuming is tested
+// above).
+TEST(Sweep, StopRequestToTheSweepAloneStopsTheRunningVariants) {
+  const fs::path d = test::fresh_dir("sweep_stop");
+  test::write_lattice_grains(d);
+  test::write_text(d / "recipe.json",
+                   test::lattice_recipe(R"({"protocol": "dynamics", "steps": 3000000, "every": 100000})"));
+  test::write_text(d / "sweep.json", R"({"recipe": "recipe.json", "grid": {"/contact_laws/0/mu": [0.1, 0.2]}})");
+  const std::string bin = WETDEM_TEST_BINARY, sweep = (d / "sweep.json").string(), out = (d / "out").string();
+  const pid_t pid = fork();
+  if (pid == 0) {
+    unsetenv("WETDEM_MODULE_PATH");
+    setpgid(0, 0);  // its own group: the signal goes to the sweep only
+    const std::string log = (d / "sweep.log").string();
+    freopen(log.c_str(), "w", stderr);
+    execl(bin.c_str(), bin.c_str(), "sweep", sweep.c_str(), "--out", out.c_str(), "-j", "2", (char*)nullptr);
+    _exit(127);
+  }
+  // Wait until both variants run, then ask the sweep to stop.
+  for (int k = 0; k < 2000; ++k) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    if (fs::exists(d / "out/mu=0.1/run.json") && fs::exists(d / "out/mu=0.2/run.json")) break;
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  const auto t0 = std::chrono::steady_clock::now();
+  kill(pid, SIGTERM);
+  int st = 0;
+  waitpid(pid, &st, 0);
+  const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  ASSERT_TRUE(WIFEXITED(st)) << test::read_text(d / "sweep.log");
+  EXPECT_EQ(WEXITSTATUS(st), 3) << test::read_text(d / "sweep.log");
+  EXPECT_LT(secs, 20.0) << "the stop waited for the variants to end";
+  const std::string status = test::read_text(d / "out/status.csv");
+  EXPECT_HAS(status, "\"mu=0.1\",stopped,");
+  EXPECT_HAS(status, "\"mu=0.2\",stopped,");
+  EXPECT_FALSE(fs::exists(d / "out/mu=0.1/DONE"));
 }

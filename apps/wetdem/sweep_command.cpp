@@ -191,8 +191,11 @@ int cmd_sweep(const std::vector<std::string>& args) {
   std::cerr << "sweep: " << s.variants.size() << " variants, " << s.variants.size() - queue.size()
             << " already done, running " << jobs << " at a time\n";
   g_stop = 0;
-  auto old_int = std::signal(SIGINT, on_sweep_signal);
-  auto old_term = std::signal(SIGTERM, on_sweep_signal);
+  struct sigaction on_stop {}, old_int{}, old_term{};
+  on_stop.sa_handler = on_sweep_signal;
+  sigemptyset(&on_stop.sa_mask);
+  sigaction(SIGINT, &on_stop, &old_int);
+  sigaction(SIGTERM, &on_stop, &old_term);
   std::vector<Job> running;
   std::size_t next = 0;
   bool forwarded = false;
@@ -208,8 +211,14 @@ int cmd_sweep(const std::vector<std::string>& args) {
       for (const auto& j : running) kill(j.pid, SIGTERM);
       forwarded = true;
     }
+    // Poll, so that a stop request reaches the runs at once, whenever it
+    // arrives (a blocking wait would sleep until the next run ends).
     int st = 0;
-    const pid_t pid = waitpid(-1, &st, 0);
+    const pid_t pid = waitpid(-1, &st, WNOHANG);
+    if (pid == 0) {
+      usleep(100000);
+      continue;
+    }
     if (pid < 0) {
       if (errno == EINTR) continue;
       break;
@@ -236,8 +245,8 @@ int cmd_sweep(const std::vector<std::string>& args) {
     }
     write_status(dir, s, status, wall);
   }
-  std::signal(SIGINT, old_int);
-  std::signal(SIGTERM, old_term);
+  sigaction(SIGINT, &old_int, nullptr);
+  sigaction(SIGTERM, &old_term, nullptr);
   const std::size_t n = io::gather_results(s, dir, dir / "results.csv");
   std::cerr << "sweep: " << n << " variants gathered in " << (dir / "results.csv").string() << "\n";
   if (g_stop) {
