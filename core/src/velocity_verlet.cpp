@@ -19,12 +19,18 @@ namespace wetdem {
 
 namespace {
 
+/// Grain loops are shared between the force loop's threads above this size
+/// (each grain is updated by one thread with the same arithmetic: the result
+/// does not depend on the thread count).
+constexpr long kParallelGrains = 1024;
+
 /// v' += tau (F/m − ε̇ ⊙ v'),  ω += tau T/I.
 void kick_grains(System& s, double tau) {
   Particles& P = s.particles;
   const double e0 = s.cell.rate(0), e1 = s.cell.rate(1), e2 = s.cell.rate(2);
-  const std::size_t n = P.size();
-  for (std::size_t k = 0; k < n; ++k) {
+  const long n = static_cast<long>(P.size());
+#pragma omp parallel for schedule(static) num_threads(s.threads) if (s.threads > 1 && n >= kParallelGrains)
+  for (long k = 0; k < n; ++k) {
     const double im = P.inv_mass[k], ii = P.inv_inertia[k];
     P.vx[k] += tau * (P.fx[k] * im - e0 * P.vx[k]);
     P.vy[k] += tau * (P.fy[k] * im - e1 * P.vy[k]);
@@ -45,8 +51,9 @@ void drift_grains(System& s, double tau) {
                                                              : c.L[a] * std::exp(0.5 * tau * c.strain_rate[a]);
     inv[a] = tau / Lmid;
   }
-  const std::size_t n = P.size();
-  for (std::size_t k = 0; k < n; ++k) {
+  const long n = static_cast<long>(P.size());
+#pragma omp parallel for schedule(static) num_threads(s.threads) if (s.threads > 1 && n >= kParallelGrains)
+  for (long k = 0; k < n; ++k) {
     P.sx[k] += inv[0] * P.vx[k];
     P.sy[k] += inv[1] * P.vy[k];
     P.sz[k] += inv[2] * P.vz[k];
