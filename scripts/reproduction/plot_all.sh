@@ -103,6 +103,7 @@ done
 # Fig. 7 with and without RR in one figure (the finished variants of both sweeps).
 for prefix in "" n300_; do
   [ -f "$runs/${prefix}rolling/status.csv" ] && [ -f "$runs/${prefix}rolling_none/status.csv" ] || continue
+  ls "$runs/${prefix}rolling"/*/DONE > /dev/null 2>&1 || { echo "plot_all: no finished run in $runs/${prefix}rolling, no Fig. 7 comparison"; continue; }
   suffix=""; [ -n "$prefix" ] && suffix=_N300
   extra=()
   for d in "$runs/${prefix}rolling_none"/*/; do
