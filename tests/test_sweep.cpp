@@ -157,11 +157,16 @@ TEST(Sweep, StopRequestToTheSweepAloneStopsTheRunningVariants) {
     _exit(127);
   }
   // Wait until both variants run, then ask the sweep to stop.
-  for (int k = 0; k < 2000; ++k) {
+  for (int k = 0; k < 12000; ++k) {  // up to 60 s (sanitizer builds on a busy machine)
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
     if (fs::exists(d / "out/mu=0.1/run.json") && fs::exists(d / "out/mu=0.2/run.json")) break;
   }
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  if (!fs::exists(d / "out/mu=0.1/run.json") || !fs::exists(d / "out/mu=0.2/run.json")) {
+    kill(pid, SIGKILL);
+    waitpid(pid, nullptr, 0);
+    FAIL() << "the variants did not start within 60 s:\n" << test::read_text(d / "sweep.log");
+  }
   const auto t0 = std::chrono::steady_clock::now();
   kill(pid, SIGTERM);
   int st = 0;
