@@ -59,25 +59,25 @@ if [ -f "$runs/reference_4000/curve.csv" ] || [ -f "$out/reference_seeds_stats.c
   plot "$out/fig2_e_vs_Pstar.png" "Fig. 2: void ratio, reference case" "P* = a^2 P / F0" "e" "$cmd"
 fi
 
+# Fig. 3: the samples' mean ± s.d. (N = 1000) and/or the N = 4000 run, as far as it got
+cmd=""
+if [ -f "$out/reference_seeds_stats.csv" ]; then
+  f="$out/reference_seeds_stats.csv"
+  for c in 10:z:1 12:zc:2 14:zd:3; do
+    IFS=: read -r n l k <<< "$c"
+    cmd+="'$f' using (strcol(2) eq 'load' ? \$4 : NaN):$n:$((n + 1)) title '$l, N = 1000, loading' with yerrorlines lc $k pt 7, "
+    cmd+="'$f' using (strcol(2) eq 'unload' ? \$4 : NaN):$n:$((n + 1)) title '$l, N = 1000, unloading' with yerrorlines lc $k dt 2 pt 6, "
+  done
+fi
 if [ -f "$runs/reference_4000/curve.csv" ]; then
   f="$runs/reference_4000/curve.csv"
-  cmd=""
-  for c in 7:z 8:zc 9:zd; do
-    n=${c%%:*}; l=${c##*:}
-    cmd+="'$f' using (strcol(1) eq 'load' ? \$3 : NaN):$n title '$l (load)' with linespoints pt 7, '$f' using (strcol(1) eq 'unload' ? \$3 : NaN):$n title '$l (unload)' with linespoints dt 2 pt 6, "
+  for c in 7:z:1 8:zc:2 9:zd:3; do
+    IFS=: read -r n l k <<< "$c"
+    cmd+="'$f' using (strcol(1) eq 'load' ? \$3 : NaN):$n title '$l, N = 4000, loading' with points lc $k pt 9 ps 1.5, "
+    cmd+="'$f' using (strcol(1) eq 'unload' ? \$3 : NaN):$n title '$l, N = 4000, unloading' with points lc $k pt 8 ps 1.5, "
   done
-  [ -f "$out/reference_seeds_stats.csv" ] && cmd+="'$out/reference_seeds_stats.csv' using (strcol(2) eq 'load' ? \$4 : NaN):10:11 title 'z, N = 1000 (mean ± s.d.)' with yerrorbars pt 5, "
-  plot "$out/fig3_z_vs_Pstar.png" "Fig. 3: coordination numbers, reference case (N = 4000)" "P*" "z, zc, zd" "${cmd%, }"
-elif [ -f "$out/reference_seeds_stats.csv" ]; then
-  f="$out/reference_seeds_stats.csv"
-  cmd=""
-  for c in 10:z 12:zc 14:zd; do
-    n=${c%%:*}; l=${c##*:}
-    cmd+="'$f' using (strcol(2) eq 'load' ? \$4 : NaN):$n:$((n + 1)) title '$l, loading' with yerrorlines pt 7, "
-    cmd+="'$f' using (strcol(2) eq 'unload' ? \$4 : NaN):$n:$((n + 1)) title '$l, unloading' with yerrorlines dt 2 pt 6, "
-  done
-  plot "$out/fig3_z_vs_Pstar.png" "Fig. 3: coordination numbers, reference case, N = 1000 (mean ± s.d. of the samples)" "P*" "z, zc, zd" "${cmd%, }" "inside left center"
 fi
+[ -n "$cmd" ] && plot "$out/fig3_z_vs_Pstar.png" "Fig. 3: coordination numbers, reference case (N = 1000: mean ± s.d. of the samples)" "P*" "z, zc, zd" "${cmd%, }" "outside right top"
 
 # Figs. 4-7 and the finite-size check: one e figure, one zc/zd figure and one
 # summary table per sweep (plot_sweep.sh), for the N = 1000 sweeps of
