@@ -11,6 +11,7 @@
 # Missing folders are skipped with a note.  Needs gnuplot and awk.
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
+. "$here/series.sh"
 runs=${1:-runs}
 out=${2:-docs/figures}
 mkdir -p "$out"
@@ -53,8 +54,14 @@ GP
 
 if [ -f "$runs/reference_4000/curve.csv" ] || [ -f "$out/reference_seeds_stats.csv" ]; then
   cmd=""
-  [ -f "$runs/reference_4000/curve.csv" ] && cmd+="'$runs/reference_4000/curve.csv' using (strcol(1) eq 'load' ? \$3 : NaN):5 title 'N = 4000, load' with linespoints lw 2 pt 7, '$runs/reference_4000/curve.csv' using (strcol(1) eq 'unload' ? \$3 : NaN):5 title 'N = 4000, unload' with linespoints dt 2 pt 6, "
-  [ -f "$out/reference_seeds_stats.csv" ] && cmd+="'$out/reference_seeds_stats.csv' using (strcol(2) eq 'load' ? \$4 : NaN):6:7 title 'N = 1000, 5 samples: mean ± s.d. (load)' with yerrorlines pt 5, '$out/reference_seeds_stats.csv' using (strcol(2) eq 'unload' ? \$4 : NaN):6:7 title 'N = 1000 (unload)' with yerrorlines dt 3 pt 4, "
+  if [ -f "$runs/reference_4000/curve.csv" ]; then
+    cmd+=$(series "$runs/reference_4000/curve.csv" load 5 "title 'N = 4000, load'" "linespoints lw 2 pt 7")
+    cmd+=$(series "$runs/reference_4000/curve.csv" unload 5 "title 'N = 4000, unload'" "linespoints dt 2 pt 6")
+  fi
+  if [ -f "$out/reference_seeds_stats.csv" ]; then
+    cmd+=$(series "$out/reference_seeds_stats.csv" load 6:7 "title 'N = 1000, 5 samples: mean ± s.d. (load)'" "yerrorlines pt 5")
+    cmd+=$(series "$out/reference_seeds_stats.csv" unload 6:7 "title 'N = 1000 (unload)'" "yerrorlines dt 3 pt 4")
+  fi
   cmd+="(x >= 0.02 && x <= 2 ? $paper_fit : NaN) title 'paper: e = -0.3576 log P* + 0.9727' with lines lw 3 lc rgb 'black'"
   plot "$out/fig2_e_vs_Pstar.png" "Fig. 2: void ratio, reference case" "P* = a^2 P / F0" "e" "$cmd"
 fi
@@ -65,16 +72,16 @@ if [ -f "$out/reference_seeds_stats.csv" ]; then
   f="$out/reference_seeds_stats.csv"
   for c in 10:z:1 12:zc:2 14:zd:3; do
     IFS=: read -r n l k <<< "$c"
-    cmd+="'$f' using (strcol(2) eq 'load' ? \$4 : NaN):$n:$((n + 1)) title '$l, N = 1000, loading' with yerrorlines lc $k pt 7, "
-    cmd+="'$f' using (strcol(2) eq 'unload' ? \$4 : NaN):$n:$((n + 1)) title '$l, N = 1000, unloading' with yerrorlines lc $k dt 2 pt 6, "
+    cmd+=$(series "$f" load "$n:$((n + 1))" "title '$l, N = 1000, loading'" "yerrorlines lc $k pt 7")
+    cmd+=$(series "$f" unload "$n:$((n + 1))" "title '$l, N = 1000, unloading'" "yerrorlines lc $k dt 2 pt 6")
   done
 fi
 if [ -f "$runs/reference_4000/curve.csv" ]; then
   f="$runs/reference_4000/curve.csv"
   for c in 7:z:1 8:zc:2 9:zd:3; do
     IFS=: read -r n l k <<< "$c"
-    cmd+="'$f' using (strcol(1) eq 'load' ? \$3 : NaN):$n title '$l, N = 4000, loading' with points lc $k pt 9 ps 1.5, "
-    cmd+="'$f' using (strcol(1) eq 'unload' ? \$3 : NaN):$n title '$l, N = 4000, unloading' with points lc $k pt 8 ps 1.5, "
+    cmd+=$(series "$f" load "$n" "title '$l, N = 4000, loading'" "points lc $k pt 9 ps 1.5")
+    cmd+=$(series "$f" unload "$n" "title '$l, N = 4000, unloading'" "points lc $k pt 8 ps 1.5")
   done
 fi
 [ -n "$cmd" ] && plot "$out/fig3_z_vs_Pstar.png" "Fig. 3: coordination numbers, reference case (N = 1000: mean ± s.d. of the samples)" "P*" "z, zc, zd" "${cmd%, }" "outside right top"

@@ -10,6 +10,7 @@
 # statistics over samples of a finished sweep use plot_all.sh.
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
+. "$here/series.sh"
 [ $# -ge 2 ] || { echo "usage: $0 OUT_DIR LABEL::RUN_DIR [LABEL::RUN_DIR ...]" >&2; exit 2; }
 out=$1; shift
 mkdir -p "$out"
@@ -24,14 +25,14 @@ for arg in "$@"; do
   f="$dir/curve.csv"
   [ -f "$f" ] || { echo "plot_curves: no $f" >&2; exit 1; }
   awk -F, -v pmin=0.02 -v pmax=2 -f "$here/fit.awk" "$f" | awk -F, -v l="$label" 'NR == 2 { print l "," $2 "," $3 "," $4 "," $5 "," $6 }' >> "$fits"
-  e_cmd+="'$f' using (strcol(1) eq 'load' ? \$3 : NaN):5 title '$label, loading' with linespoints pt $pt lw 2, "
-  e_cmd+="'$f' using (strcol(1) eq 'unload' ? \$3 : NaN):5 title '$label, unloading' with linespoints pt $((pt + 1)) dt 2, "
-  z_cmd+="'$f' using (strcol(1) eq 'load' ? \$3 : NaN):7 title 'z, $label (load)' with linespoints pt $pt, "
-  z_cmd+="'$f' using (strcol(1) eq 'unload' ? \$3 : NaN):7 title 'z, $label (unload)' with linespoints pt $((pt + 1)) dt 2, "
-  zczd_cmd+="'$f' using (strcol(1) eq 'load' ? \$3 : NaN):8 title 'zc, $label (load)' with linespoints pt $pt, "
-  zczd_cmd+="'$f' using (strcol(1) eq 'unload' ? \$3 : NaN):8 title 'zc, $label (unload)' with linespoints pt $((pt + 1)) dt 2, "
-  zczd_cmd+="'$f' using (strcol(1) eq 'load' ? \$3 : NaN):9 title 'zd, $label (load)' with linespoints pt $pt, "
-  zczd_cmd+="'$f' using (strcol(1) eq 'unload' ? \$3 : NaN):9 title 'zd, $label (unload)' with linespoints pt $((pt + 1)) dt 2, "
+  e_cmd+=$(series "$f" load 5 "title '$label, loading'" "linespoints pt $pt lw 2")
+  e_cmd+=$(series "$f" unload 5 "title '$label, unloading'" "linespoints pt $((pt + 1)) dt 2")
+  z_cmd+=$(series "$f" load 7 "title 'z, $label (load)'" "linespoints pt $pt")
+  z_cmd+=$(series "$f" unload 7 "title 'z, $label (unload)'" "linespoints pt $((pt + 1)) dt 2")
+  zczd_cmd+=$(series "$f" load 8 "title 'zc, $label (load)'" "linespoints pt $pt")
+  zczd_cmd+=$(series "$f" unload 8 "title 'zc, $label (unload)'" "linespoints pt $((pt + 1)) dt 2")
+  zczd_cmd+=$(series "$f" load 9 "title 'zd, $label (load)'" "linespoints pt $pt")
+  zczd_cmd+=$(series "$f" unload 9 "title 'zd, $label (unload)'" "linespoints pt $((pt + 1)) dt 2")
   pt=$((pt + 2))
 done
 e_cmd+="(x >= 0.02 && x <= 2 ? -0.3576*log10(x)+0.9727 : NaN) title 'paper, regime II: e = -0.3576 log P* + 0.9727' with lines lw 3 lc rgb 'black'"

@@ -14,6 +14,7 @@
 # curve.csv yet are skipped with a note.
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
+. "$here/series.sh"
 [ $# -ge 3 ] || { echo "usage: $0 SWEEP_DIR OUT_PREFIX TITLE [LABEL::RUN_DIR ...]" >&2; exit 2; }
 dir=$1 out=$2 title=$3; shift 3
 [ -f "$dir/status.csv" ] || { echo "plot_sweep: no $dir/status.csv" >&2; exit 1; }
@@ -28,12 +29,12 @@ add() {  # label curve.csv
   c=$((c + 1))
   awk -F, -v label="$1" -v header=$header -f "$here/summary.awk" "$f" >> "$summary"; header=0
   label=$(sed -e 's#V0_over_V_star#V0/V*#' -e 's#Vm_over_a3#Vm/a^3#' <<< "$1")
-  e_cmd+="'$f' using (strcol(1) eq 'load' ? \$3 : NaN):5 title '$label' noenhanced with linespoints lc $c pt 7 lw 2, "
-  e_cmd+="'$f' using (strcol(1) eq 'unload' ? \$3 : NaN):5 notitle with linespoints lc $c pt 6 dt 2, "
-  z_cmd+="'$f' using (strcol(1) eq 'load' ? \$3 : NaN):8 title '$label' noenhanced with linespoints lc $c pt 7 lw 2, "
-  z_cmd+="'$f' using (strcol(1) eq 'unload' ? \$3 : NaN):8 notitle with linespoints lc $c pt 6 lw 1, "
-  z_cmd+="'$f' using (strcol(1) eq 'load' ? \$3 : NaN):9 notitle with linespoints lc $c pt 5 dt 2 lw 2, "
-  z_cmd+="'$f' using (strcol(1) eq 'unload' ? \$3 : NaN):9 notitle with linespoints lc $c pt 4 dt 2, "
+  e_cmd+=$(series "$f" load 5 "title '$label' noenhanced" "linespoints lc $c pt 7 lw 2")
+  e_cmd+=$(series "$f" unload 5 notitle "linespoints lc $c pt 6 dt 2")
+  z_cmd+=$(series "$f" load 8 "title '$label' noenhanced" "linespoints lc $c pt 7 lw 2")
+  z_cmd+=$(series "$f" unload 8 notitle "linespoints lc $c pt 6 lw 1")
+  z_cmd+=$(series "$f" load 9 notitle "linespoints lc $c pt 5 dt 2 lw 2")
+  z_cmd+=$(series "$f" unload 9 notitle "linespoints lc $c pt 4 dt 2")
 }
 for arg in "$@"; do
   [ -s "${arg#*::}/curve.csv" ] || { echo "plot_sweep: no ${arg#*::}/curve.csv" >&2; exit 1; }
