@@ -53,7 +53,7 @@ struct Frozen {
   std::size_t n = 0, touching = 0, sliding = 0;
   AVec<std::uint32_t> pair, i, j;
   AVec<double> nx, ny, nz, r, h, Rstar, mstar, dvx, dvy, dvz, vcx, vcy, vcz, wrx, wry, wrz, wmx, wmy, wmz;
-  AVec<double> fn_elastic, kn, fn, ftx, fty, ftz, mx, my, mz;
+  AVec<double> fn_elastic, kn, k_step, fn, ftx, fty, ftz, mx, my, mz;
   AVec<std::uint64_t> flags;
   // history: per law name, its columns (indexed like the arrays above), copied
   // from the run's store; per law and batch, the pointers a batch carries
@@ -117,7 +117,7 @@ std::unique_ptr<Frozen> freeze(const bench::Composition& laws) {
     f->sliding += (C.state[p] & kSliding) != 0;
   }
   f->n = f->pair.size();
-  for (auto* v : {&f->fn_elastic, &f->kn, &f->fn, &f->ftx, &f->fty, &f->ftz, &f->mx, &f->my, &f->mz})
+  for (auto* v : {&f->fn_elastic, &f->kn, &f->k_step, &f->fn, &f->ftx, &f->fty, &f->ftz, &f->mx, &f->my, &f->mz})
     v->assign(f->n, 0.0);
   // history of each law, gathered from the store (columns "<law>.<name>")
   for (const LawSlot& slot : s.laws()) {
@@ -145,7 +145,7 @@ std::unique_ptr<Frozen> freeze(const bench::Composition& laws) {
     b.vcx = &f->vcx[k0], b.vcy = &f->vcy[k0], b.vcz = &f->vcz[k0];
     b.wrx = &f->wrx[k0], b.wry = &f->wry[k0], b.wrz = &f->wrz[k0];
     b.wmx = &f->wmx[k0], b.wmy = &f->wmy[k0], b.wmz = &f->wmz[k0];
-    b.fn_elastic = &f->fn_elastic[k0], b.kn = &f->kn[k0], b.fn = &f->fn[k0];
+    b.fn_elastic = &f->fn_elastic[k0], b.kn = &f->kn[k0], b.k_step = &f->k_step[k0], b.fn = &f->fn[k0];
     b.ftx = &f->ftx[k0], b.fty = &f->fty[k0], b.ftz = &f->ftz[k0];
     b.mx = &f->mx[k0], b.my = &f->my[k0], b.mz = &f->mz[k0];
     b.flags = &f->flags[k0];

@@ -164,9 +164,12 @@ struct Collision {
 
 /// Grains 0 and 1 of `s` (already set up, approaching) collide; runs until
 /// they are apart and receding, or max_steps.
+/// dt > 0: fixed time step; dt = 0: the system's own time-step policy.
 inline Collision collide(System& s, Integrator& integ, double dt, long max_steps = 10000000) {
-  s.time_step.dt = dt;
-  s.dt = dt;
+  if (dt > 0) {
+    s.time_step.dt = dt;
+    s.dt = dt;
+  }
   Collision c;
   auto normal_speed = [&] {  // d(r)/dt = (v1 - v0)·n
     const Vec n = (1.0 / norm(test::min_image(s, 0, 1))) * test::min_image(s, 0, 1);
@@ -178,6 +181,7 @@ inline Collision collide(System& s, Integrator& integ, double dt, long max_steps
   bool touched = h_prev > 0;
   if (touched) t_in = s.time;
   for (long k = 0; k < max_steps; ++k) {
+    if (dt <= 0) s.update_time_step();
     integ.step(s);
     ++c.steps;
     const double h = deflection();

@@ -133,4 +133,75 @@ TEST(LawHertz, ElasticCollisionTimeAndRestitution) {
   }
 }
 
+// Time step of a closing pair (contact_batch.hpp, k_step): the stiffness at
+// the peak deflection of the approach, 2 E* sqrt(R* h_peak) with
+// h_peak^(5/2) = h+^(5/2) + (15/16) m* v² / (E* sqrt(R*)) — for a pair still
+// apart (within reach of a meniscus law) and for one already touching.
+TEST(LawHertz, TimeStepResolvesTheCollisionAClosingPairWillHave) {
+  const double E = 7e10, nu = 0.3, Es = E / (2 * (1 - nu * nu)), Vm = 1e-3 * 8 * kR * kR * kR;
+  System s;
+  const Vec x0{0.25 * kL, 0.5 * kL, 0.5 * kL};
+  test::setup(s, {kL, kL, kL}, {{x0, kR}, {x0 + Vec{4 * kR, 0, 0}, kR}},
+              {{"hertz", {{"E", E}, {"nu", nu}}}, {"capillary_maugis", {{"V_m", Vm}, {"gamma", 0.0727}}}}, 2500.0,
+              0.2 * kR);
+  s.dt = 1e-9;
+  const double Rstar = kR / 2, mstar = s.particles.mass[0] / 2;
+  auto k_peak = [&](double h, double v) {
+    const double hp = std::pow(std::pow(std::max(h, 0.0), 2.5) + 15.0 / 16.0 * mstar * v * v / (Es * std::sqrt(Rstar)),
+                               0.4);
+    return 2 * Es * std::sqrt(Rstar * hp);
+  };
+  double worst = 0;
+  for (double h : {-0x1p-20, -0x1p-26, 0x1p-34, 0x1p-27, 0x1p-22}) {
+    for (double v : {1e-3, 0.1, 2.0}) {
+      place(s, 0, x0, {0.5 * v, 0, 0});
+      place(s, 1, x0 + Vec{2 * kR - h, 0, 0}, {-0.5 * v, 0, 0});
+      s.invalidate_neighbours();
+      s.compute_forces();
+      ASSERT_TRUE(pair_result(s).in_range) << "h = " << h;
+      const double k = s.max_stiffness_over_mass() * mstar;
+      EXPECT_LE(rel(k, k_peak(h, v)), 1e-12) << "h = " << h << ", v = " << v;
+      worst = std::max(worst, rel(k, k_peak(h, v)));
+      // opening at the same speed: only the current stiffness counts
+      set_velocity(s, 0, {-0.5 * v, 0, 0});
+      set_velocity(s, 1, {0.5 * v, 0, 0});
+      s.compute_forces();
+      EXPECT_EQ(s.max_stiffness_over_mass() * mstar, h > 0 ? hertz_kn(E, nu, Rstar, h) : 0.0) << "h = " << h;
+    }
+  }
+  std::printf("[hertz] k_step of a closing pair: worst relative error %.2e\n", worst);
+}
+
+// With the automatic time step and no useful dt_max, a collision that starts
+// at a vanishing deflection (K_N ≈ 0) is resolved from its first step: the
+// same restitution, deflection and contact time as with a small fixed dt.
+TEST(LawHertz, AutomaticTimeStepResolvesACollisionFromFirstTouch) {
+  const double E = 7e10, nu = 0.3, Es = E / (2 * (1 - nu * nu)), v = 0.3;
+  System s;
+  const Vec x0{0.4 * kL, 0.5 * kL, 0.5 * kL};
+  const double mass = 2500.0 * 4.0 / 3.0 * M_PI * kR * kR * kR, mstar = mass / 2, Rstar = kR / 2;
+  const double hmax = std::pow(15.0 / 16.0 * mstar * v * v / (Es * std::sqrt(Rstar)), 0.4);
+  const double tc = 2.868 * std::pow(mstar * mstar / (Rstar * Es * Es * v), 0.2);
+  const double h0 = 1e-8 * hmax;  // touching, K_N(h0) = 1e-4 K_N(h_max)
+  test::setup(s, {kL, kL, kL}, {{x0, kR, {0.5 * v, 0, 0}}, {x0 + Vec{2 * kR - h0, 0, 0}, kR, {-0.5 * v, 0, 0}}},
+              {{"hertz", {{"E", E}, {"nu", nu}}}}, 2500.0, 0.2 * kR);
+  s.time_step.dt = 0.0;
+  s.time_step.fraction = 0.1;
+  s.time_step.dt_max = 1.0;  // no bound at all
+  s.compute_forces();
+  s.update_time_step();
+  const double dt0 = s.dt;
+  EXPECT_LE(rel(dt0, 0.1 / std::sqrt(2 * Es * std::sqrt(Rstar * hmax) / mstar)), 1e-9);
+  auto integ = test::make_verlet();
+  const Collision col = collide(s, *integ, 0.0);
+  ASSERT_TRUE(col.separated);
+  std::printf("[hertz] collision from first touch, automatic dt: %ld steps, first dt %.3g s = t_c/%.0f, |e - 1| = %.2e, "
+              "h_max error %.2e, t_c error %.2e\n",
+              col.steps, dt0, tc / dt0, std::abs(col.e - 1), rel(col.h_max, hmax), rel(col.t_contact, tc));
+  EXPECT_GE(col.steps, 25);
+  EXPECT_LE(std::abs(col.e - 1.0), 2e-3);
+  EXPECT_LE(rel(col.h_max, hmax), 5e-3);
+  EXPECT_LE(rel(col.t_contact, tc), 0.01);
+}
+
 }  // namespace

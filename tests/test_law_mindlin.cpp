@@ -110,6 +110,27 @@ TEST(LawMindlin, LinearLawCoulombThreshold) {
   coulomb_threshold({{"linear", {{"K_N", KN}, {"K_T_over_K_N", 0.5}, {"mu", 0.4}}}}, h, 0.5 * KN, KN * h, KN * h, 0.4);
 }
 
+// A closing pair within reach (here of a meniscus) will touch at K_N: the
+// time step sees K_N before the contact forms (contact_batch.hpp, k_step);
+// an opening pair apart does not count.
+TEST(LawLinear, ClosingPairWithinReachSetsTheTimeStep) {
+  const double KN = 4e9 * 2 * kR, Vm = 1e-3 * 8 * kR * kR * kR;
+  System s;
+  const Vec x0{0.25 * kL, 0.5 * kL, 0.5 * kL};
+  test::setup(s, {kL, kL, kL}, {{x0, kR}, {x0 + Vec{2 * kR + 0x1p-24, 0, 0}, kR, {-0.01, 0, 0}}},
+              {{"linear", {{"K_N", KN}, {"mu", 0.3}}}, {"capillary_maugis", {{"V_m", Vm}, {"gamma", 0.0727}}}},
+              2500.0, 0.2 * kR);
+  s.dt = 1e-9;
+  const double mstar = s.particles.mass[0] / 2;
+  s.compute_forces();
+  ASSERT_TRUE(pair_result(s).in_range);
+  EXPECT_EQ(pair_result(s).fn, 0.0);  // apart, and no bridge before a first contact
+  EXPECT_LE(rel(s.max_stiffness_over_mass() * mstar, KN), 1e-15);
+  set_velocity(s, 1, {0.01, 0, 0});
+  s.compute_forces();
+  EXPECT_EQ(s.max_stiffness_over_mass(), 0.0);
+}
+
 // Kinematic driver that integrates the work done on the grains by the
 // tangential force (and its torques) from the kernel's stored results:
 // over one step, ½ (F_k + F_k+1) · (displacement of the step).

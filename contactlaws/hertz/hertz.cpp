@@ -4,6 +4,12 @@
 // For equal spheres of diameter a (R* = a/4) this is E/(3(1 − ν²)) sqrt(a) h^(3/2).
 // Roles: normal.  Writes fn_elastic and kn (read by mindlin, viscous,
 // rolling_pivoting) and adds F_N^E to fn.  No history.
+// Time step: for a closing pair (touching or within reach of another law,
+// e.g. a meniscus), the stiffness at the deflection the approach will reach,
+// K_N(h_peak), goes to k_step (contact_batch.hpp), so that dt resolves the
+// collision from its first step: at first touch K_N = 0.  Only the pair with
+// the largest k_step/m* of the batch gets it (the kernel uses the maximum;
+// this keeps the root out of the vector loop).
 #include <cmath>
 
 #include "wetdem/contact_law.hpp"
@@ -40,14 +46,38 @@ class Hertz final : public ContactLaw {
     double* __restrict fe = b.fn_elastic;
     double* __restrict kn = b.kn;
     double* __restrict fn = b.fn;
-#pragma omp simd
+    const double* __restrict mstar = b.mstar;
+    const double* __restrict nx = b.nx;
+    const double* __restrict ny = b.ny;
+    const double* __restrict nz = b.nz;
+    const double* __restrict dvx = b.dvx;
+    const double* __restrict dvy = b.dvy;
+    const double* __restrict dvz = b.dvz;
+    double* __restrict ks = b.k_step;  // scratch first: q = (k_peak/m*)^5 / (32 E*^5)
+    double qmax = 0.0;
+#pragma omp simd reduction(max : qmax)
     for (std::size_t k = 0; k < n; ++k) {
       const bool touch = h[k] > 0.0;  // open: the kernel has zeroed fn_elastic and kn
       const laws::HertzForce f = laws::hertz_force(estar, Rstar[k], touch ? h[k] : 0.0);
       fe[k] = touch ? f.fn : fe[k];
       kn[k] = touch ? f.kn : kn[k];
       fn[k] = touch ? fn[k] + f.fn : fn[k];
+      const double vn = -(dvx[k] * nx[k] + dvy[k] * ny[k] + dvz[k] * nz[k]);  // closing speed
+      const double m = mstar[k], m2 = m * m;
+      const double q = vn > 0.0 ? laws::hertz_peak_s5(estar, Rstar[k], m, h[k], vn) / (m2 * m2 * m) : 0.0;
+      ks[k] = q;
+      qmax = q > qmax ? q : qmax;
     }
+    std::size_t kq = n;
+    if (qmax > 0.0)
+      for (std::size_t k = 0; k < n; ++k)
+        if (ks[k] == qmax) {
+          kq = k;
+          break;
+        }
+    const double kpeak = kq < n ? laws::hertz_peak_kn(estar, qmax * std::pow(mstar[kq], 5.0)) : 0.0;
+#pragma omp simd
+    for (std::size_t k = 0; k < n; ++k) ks[k] = k == kq ? kpeak : 0.0;
   }
 
  private:

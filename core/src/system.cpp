@@ -72,7 +72,7 @@ struct ChunkScratch {
   alignas(64) double li[kChunk], lj[kChunk], rmin[kChunk];
   alignas(64) double dvx[kChunk], dvy[kChunk], dvz[kChunk], vcx[kChunk], vcy[kChunk], vcz[kChunk];
   alignas(64) double wrx[kChunk], wry[kChunk], wrz[kChunk], wmx[kChunk], wmy[kChunk], wmz[kChunk];
-  alignas(64) double fn_elastic[kChunk], kn[kChunk], fn[kChunk], ftx[kChunk], fty[kChunk], ftz[kChunk];
+  alignas(64) double fn_elastic[kChunk], kn[kChunk], k_step[kChunk], fn[kChunk], ftx[kChunk], fty[kChunk], ftz[kChunk];
   alignas(64) double mx[kChunk], my[kChunk], mz[kChunk];
   alignas(64) std::uint64_t flags[kChunk];
   // -- pair results --
@@ -276,6 +276,7 @@ void pad_batch(ChunkScratch& s, std::size_t p0, std::size_t n) {
   double* __restrict bwmz = s.wmz;
   double* __restrict bfe = s.fn_elastic;
   double* __restrict bkn = s.kn;
+  double* __restrict bks = s.k_step;
   double* __restrict bfn = s.fn;
   double* __restrict bftx = s.ftx;
   double* __restrict bfty = s.fty;
@@ -325,6 +326,7 @@ void pad_batch(ChunkScratch& s, std::size_t p0, std::size_t n) {
     bwmz[k] = 0.5 * (waz + wbz);
     bfe[k] = 0.0;
     bkn[k] = 0.0;
+    bks[k] = 0.0;
     bfn[k] = 0.0;
     bftx[k] = 0.0;
     bfty[k] = 0.0;
@@ -394,7 +396,7 @@ WETDEM_PHASE void geometry_avx512(const Kernel& K, ChunkScratch& s, std::size_t 
     _mm512_store_pd(s.wmx + k, half * (wax + wbx));
     _mm512_store_pd(s.wmy + k, half * (way + wby));
     _mm512_store_pd(s.wmz + k, half * (waz + wbz));
-    for (double* z : {s.fn_elastic, s.kn, s.fn, s.ftx, s.fty, s.ftz, s.mx, s.my, s.mz}) _mm512_store_pd(z + k, zero);
+    for (double* z : {s.fn_elastic, s.kn, s.k_step, s.fn, s.ftx, s.fty, s.ftz, s.mx, s.my, s.mz}) _mm512_store_pd(z + k, zero);
     const __mmask8 touch = _mm512_cmp_pd_mask(h, zero, _CMP_GT_OQ);
     _mm512_store_si512(s.flags + k, _mm512_mask_blend_epi64(touch, inrange, inrange_touching));
   }
@@ -439,6 +441,7 @@ WETDEM_PHASE ChunkStats pair_results(ChunkScratch& s, std::size_t n) {
   const double* __restrict blj = s.lj;
   const double* __restrict brmin = s.rmin;
   const double* __restrict bkn = s.kn;
+  const double* __restrict bks = s.k_step;
   const double* __restrict bmstar = s.mstar;
   const double* __restrict bfn = s.fn;
   const double* __restrict bftx = s.ftx;
@@ -488,7 +491,8 @@ WETDEM_PHASE ChunkStats pair_results(ChunkScratch& s, std::size_t n) {
     touching += touch;
     distant += !touch & ((f & kDistant) != 0);
     sliding += (f & kSliding) != 0;
-    const double km = touch ? bkn[k] / bmstar[k] : 0.0;
+    const double kt = touch ? bkn[k] : 0.0, ks = bks[k];
+    const double km = (ks > kt ? ks : kt) / bmstar[k];
     kmax = km > kmax ? km : kmax;
     ov[k] = touch ? bh[k] / brmin[k] : 0.0;
   }
@@ -566,7 +570,7 @@ struct System::Scratch : ChunkScratch {
     b.nx = nx; b.ny = ny; b.nz = nz; b.r = r; b.h = h; b.Rstar = Rstar; b.mstar = mstar;
     b.dvx = dvx; b.dvy = dvy; b.dvz = dvz; b.vcx = vcx; b.vcy = vcy; b.vcz = vcz;
     b.wrx = wrx; b.wry = wry; b.wrz = wrz; b.wmx = wmx; b.wmy = wmy; b.wmz = wmz;
-    b.fn_elastic = fn_elastic; b.kn = kn; b.fn = fn; b.ftx = ftx; b.fty = fty; b.ftz = ftz;
+    b.fn_elastic = fn_elastic; b.kn = kn; b.k_step = k_step; b.fn = fn; b.ftx = ftx; b.fty = fty; b.ftz = ftz;
     b.mx = mx; b.my = my; b.mz = mz; b.flags = flags;
   }
   /// Sizes the history buffers for the composition (once, not per step).

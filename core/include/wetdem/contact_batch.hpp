@@ -100,6 +100,14 @@ struct ContactBatch {
   // -- shared per-pair quantities, zeroed by the kernel before the first law --
   double* fn_elastic = nullptr;  ///< elastic normal force F_N^E (N, repulsive > 0) — written by the normal law
   double* kn = nullptr;          ///< tangent normal stiffness dF_N^E/dh (N/m) — written by the normal law
+  /// Stiffness (N/m) the time step must resolve for this pair besides kn
+  /// (ABI 4).  A normal law sets it for a pair that is closing, touching or
+  /// not yet, to the stiffness at the deflection the approach will reach, so
+  /// that a collision is resolved from its first step (a Hertz contact has no
+  /// stiffness at first touch).  The kernel takes
+  /// dt <= fraction sqrt(m* / max(kn, k_step)) over the pairs of the step
+  /// (TimeStepPolicy, system.hpp); it never enters a force.
+  double* k_step = nullptr;
   double* fn = nullptr;          ///< total normal force (N, repulsive > 0) — every law adds its part
   double* ftx = nullptr;         ///< tangential force on j (N), in the tangent plane
   double* fty = nullptr;

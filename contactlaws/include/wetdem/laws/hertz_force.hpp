@@ -26,4 +26,22 @@ inline HertzForce hertz_force(double estar, double Rstar, double h) {
   return {kn * h * (2.0 / 3.0), kn};  // (4/3) E* sqrt(R*) h^1.5 = (2/3) K_N h
 }
 
+/// The deflection h_peak a Hertz pair reaches when it closes at normal speed
+/// vn from deflection h (h <= 0: not touching yet), with no other force:
+/// W(h_peak) = W(h+) + m* vn²/2, W(h) = (8/15) E* sqrt(R*) h^(5/2), so
+///   (R* h_peak)^(5/2) = (R* h+)^(5/2) + (15/16) m* vn² R*² / E*.
+/// Returns (R* h_peak)^(5/2) (cheap: no root), the input of hertz_peak_kn().
+inline double hertz_peak_s5(double estar, double Rstar, double mstar, double h, double vn) {
+  const double s = h > 0.0 ? std::sqrt(Rstar * h) : 0.0;
+  const double s2 = s * s;
+  return s2 * s2 * s + (15.0 / 16.0) * mstar * vn * vn * Rstar * Rstar / estar;
+}
+
+/// Tangent stiffness at the peak deflection, 2 E* sqrt(R* h_peak), from
+/// hertz_peak_s5().  For a pair closing from first touch this is the largest
+/// stiffness of the collision: its time step must resolve it.
+inline double hertz_peak_kn(double estar, double s5) {
+  return 2.0 * estar * std::pow(s5, 0.2);
+}
+
 }  // namespace wetdem::laws
