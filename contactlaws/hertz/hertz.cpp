@@ -9,7 +9,7 @@
 // K_N(h_peak), goes to k_step (contact_batch.hpp), so that dt resolves the
 // collision from its first step: at first touch K_N = 0.  Only the pair with
 // the largest k_step/m* of the batch gets it (the kernel uses the maximum;
-// this keeps the root out of the vector loop).
+// this keeps the root out of the vector loop: one per batch).
 #include <cmath>
 
 #include "wetdem/contact_law.hpp"
@@ -47,6 +47,7 @@ class Hertz final : public ContactLaw {
     double* __restrict kn = b.kn;
     double* __restrict fn = b.fn;
     const double* __restrict mstar = b.mstar;
+    const double* __restrict inv_mstar = b.inv_mstar;
     const double* __restrict nx = b.nx;
     const double* __restrict ny = b.ny;
     const double* __restrict nz = b.nz;
@@ -54,6 +55,7 @@ class Hertz final : public ContactLaw {
     const double* __restrict dvy = b.dvy;
     const double* __restrict dvz = b.dvz;
     double* __restrict ks = b.k_step;  // scratch first: q = (k_peak/m*)^5 / (32 E*^5)
+    const double half_inv_estar = 0.5 / estar;
     double qmax = 0.0;
 #pragma omp simd reduction(max : qmax)
     for (std::size_t k = 0; k < n; ++k) {
@@ -63,21 +65,17 @@ class Hertz final : public ContactLaw {
       kn[k] = touch ? f.kn : kn[k];
       fn[k] = touch ? fn[k] + f.fn : fn[k];
       const double vn = -(dvx[k] * nx[k] + dvy[k] * ny[k] + dvz[k] * nz[k]);  // closing speed
-      const double m = mstar[k], m2 = m * m;
-      const double q = vn > 0.0 ? laws::hertz_peak_s5(estar, Rstar[k], m, h[k], vn) / (m2 * m2 * m) : 0.0;
+      const double im = inv_mstar[k], im2 = im * im;
+      const double s = f.kn * half_inv_estar;  // sqrt(R* h+), 0 when apart
+      const double q = vn > 0.0 ? laws::hertz_peak_s5(estar, Rstar[k], mstar[k], s, vn) * (im2 * im2 * im) : 0.0;
       ks[k] = q;
       qmax = q > qmax ? q : qmax;
     }
-    std::size_t kq = n;
-    if (qmax > 0.0)
-      for (std::size_t k = 0; k < n; ++k)
-        if (ks[k] == qmax) {
-          kq = k;
-          break;
-        }
-    const double kpeak = kq < n ? laws::hertz_peak_kn(estar, qmax * std::pow(mstar[kq], 5.0)) : 0.0;
+    // The pairs with the largest q (usually one) get k_step = K_N(h_peak):
+    // K_N(h_peak)/m* = 2 E* q^(1/5) is the same for all of them.
+    const double kpm = qmax > 0.0 ? 2.0 * estar * std::pow(qmax, 0.2) : 0.0;
 #pragma omp simd
-    for (std::size_t k = 0; k < n; ++k) ks[k] = k == kq ? kpeak : 0.0;
+    for (std::size_t k = 0; k < n; ++k) ks[k] = ks[k] == qmax ? kpm * mstar[k] : 0.0;
   }
 
  private:

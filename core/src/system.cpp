@@ -68,7 +68,7 @@ struct ChunkScratch {
   // -- the batch (contact_batch.hpp); Ra, Rb: radii of i and j --
   alignas(64) std::uint32_t pair[kPad], i[kPad], j[kPad];
   alignas(64) double nx[kPad], ny[kPad], nz[kPad], r[kPad], Ra[kPad], Rb[kPad];
-  alignas(64) double h[kChunk], Rstar[kChunk], mstar[kChunk];
+  alignas(64) double h[kChunk], Rstar[kChunk], mstar[kChunk], inv_mstar[kChunk];
   alignas(64) double li[kChunk], lj[kChunk], rmin[kChunk];
   alignas(64) double dvx[kChunk], dvy[kChunk], dvz[kChunk], vcx[kChunk], vcy[kChunk], vcz[kChunk];
   alignas(64) double wrx[kChunk], wry[kChunk], wrz[kChunk], wmx[kChunk], wmy[kChunk], wmz[kChunk];
@@ -259,6 +259,7 @@ void pad_batch(ChunkScratch& s, std::size_t p0, std::size_t n) {
   double* __restrict bh = s.h;
   double* __restrict bRstar = s.Rstar;
   double* __restrict bmstar = s.mstar;
+  double* __restrict binvm = s.inv_mstar;
   double* __restrict bli = s.li;
   double* __restrict blj = s.lj;
   double* __restrict brmin = s.rmin;
@@ -309,6 +310,7 @@ void pad_batch(ChunkScratch& s, std::size_t p0, std::size_t n) {
     bRstar[k] = Ra * Rb / (Ra + Rb);
     const double ma = mass[a], mb = mass[b];
     bmstar[k] = ma * mb / (ma + mb);
+    binvm[k] = (ma + mb) / (ma * mb);
     bli[k] = la;
     blj[k] = lb;
     brmin[k] = Ra < Rb ? Ra : Rb;
@@ -381,6 +383,7 @@ WETDEM_PHASE void geometry_avx512(const Kernel& K, ChunkScratch& s, std::size_t 
     _mm512_store_pd(s.h + k, h);
     _mm512_store_pd(s.Rstar + k, Ra * Rb / (Ra + Rb));
     _mm512_store_pd(s.mstar + k, ma * mb / (ma + mb));
+    _mm512_store_pd(s.inv_mstar + k, (ma + mb) / (ma * mb));
     _mm512_store_pd(s.li + k, la);
     _mm512_store_pd(s.lj + k, lb);
     _mm512_store_pd(s.rmin + k, _mm512_min_pd(Ra, Rb));  // Ra < Rb ? Ra : Rb
@@ -442,7 +445,7 @@ WETDEM_PHASE ChunkStats pair_results(ChunkScratch& s, std::size_t n) {
   const double* __restrict brmin = s.rmin;
   const double* __restrict bkn = s.kn;
   const double* __restrict bks = s.k_step;
-  const double* __restrict bmstar = s.mstar;
+  const double* __restrict binvm = s.inv_mstar;
   const double* __restrict bfn = s.fn;
   const double* __restrict bftx = s.ftx;
   const double* __restrict bfty = s.fty;
@@ -492,7 +495,7 @@ WETDEM_PHASE ChunkStats pair_results(ChunkScratch& s, std::size_t n) {
     distant += !touch & ((f & kDistant) != 0);
     sliding += (f & kSliding) != 0;
     const double kt = touch ? bkn[k] : 0.0, ks = bks[k];
-    const double km = (ks > kt ? ks : kt) / bmstar[k];
+    const double km = (ks > kt ? ks : kt) * binvm[k];
     kmax = km > kmax ? km : kmax;
     ov[k] = touch ? bh[k] / brmin[k] : 0.0;
   }
@@ -567,7 +570,7 @@ struct System::Scratch : ChunkScratch {
   Scratch() {
     ContactBatch& b = batch;
     b.pair = pair; b.i = i; b.j = j;
-    b.nx = nx; b.ny = ny; b.nz = nz; b.r = r; b.h = h; b.Rstar = Rstar; b.mstar = mstar;
+    b.nx = nx; b.ny = ny; b.nz = nz; b.r = r; b.h = h; b.Rstar = Rstar; b.mstar = mstar; b.inv_mstar = inv_mstar;
     b.dvx = dvx; b.dvy = dvy; b.dvz = dvz; b.vcx = vcx; b.vcy = vcy; b.vcz = vcz;
     b.wrx = wrx; b.wry = wry; b.wrz = wrz; b.wmx = wmx; b.wmy = wmy; b.wmz = wmz;
     b.fn_elastic = fn_elastic; b.kn = kn; b.k_step = k_step; b.fn = fn; b.ftx = ftx; b.fty = fty; b.ftz = ftz;

@@ -8,6 +8,7 @@
 #   reference_seeds/results.csv         5 samples at N = 1000 (sweep)
 #   table1_V0/ table1_Vm/ table1_phi0/ rolling/ rolling_none/ finite_size/   (sweeps)
 #   n300_table1_V0/ ... n300_rolling_none/   (the same sweeps at N = 300, recipes/sweeps/n300/)
+#   n300_rolling_damped/ n300_rolling_none_damped/   (rolling at zeta_roll = 1e-2, N = 300)
 # Missing folders are skipped with a note.  Needs gnuplot and awk.
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
@@ -91,7 +92,9 @@ fi
 # run_all.sh and for the N = 300 ones of recipes/sweeps/n300/ (folders n300_*).
 for spec in "table1_phi0:fig4_phi0:Fig. 4, effect of phi0" "table1_V0:fig5_V0:Fig. 5, effect of V0/V*" \
             "table1_Vm:fig6_Vm:Fig. 6, effect of V_m/a^3" "rolling:fig7_rr:Fig. 7, linear contacts with RR" \
-            "rolling_none:fig7_norr:Fig. 7, linear contacts without RR" "finite_size:finite_size:Finite size"; do
+            "rolling_none:fig7_norr:Fig. 7, linear contacts without RR" \
+            "rolling_damped:fig7_rr_damped:Fig. 7, with RR, zeta_roll = 1e-2" \
+            "rolling_none_damped:fig7_norr_damped:Fig. 7, without RR, zeta_roll = 1e-2" "finite_size:finite_size:Finite size"; do
   IFS=: read -r name fig title <<< "$spec"
   for prefix in "" n300_; do
     [ -f "$runs/$prefix$name/status.csv" ] || { echo "plot_all: skipping, no $runs/$prefix$name"; continue; }
@@ -107,15 +110,20 @@ for spec in "table1_phi0:fig4_phi0:Fig. 4, effect of phi0" "table1_V0:fig5_V0:Fi
     "$here/plot_sweep.sh" "$runs/$prefix$name" "$out/$fig$suffix" "$title$tag" ${extra[@]+"${extra[@]}"} || true
   done
 done
-# Fig. 7 with and without RR in one figure (the finished variants of both sweeps).
+# Fig. 7 with and without RR in one figure (the finished variants of both
+# sweeps), at the recipes' rolling damping and at zeta_roll = 1e-2 (_damped).
 for prefix in "" n300_; do
-  [ -f "$runs/${prefix}rolling/status.csv" ] && [ -f "$runs/${prefix}rolling_none/status.csv" ] || continue
-  ls "$runs/${prefix}rolling"/*/DONE > /dev/null 2>&1 || { echo "plot_all: no finished run in $runs/${prefix}rolling, no Fig. 7 comparison"; continue; }
-  suffix=""; [ -n "$prefix" ] && suffix=_N300
-  extra=()
-  for d in "$runs/${prefix}rolling_none"/*/; do
-    [ -s "$d/curve.csv" ] && grep -q "finished:" "$d/log.txt" 2>/dev/null && { v=$(basename "$d"); extra+=("${v%,seed=*}::${d%/}"); }
+  for damp in "" _damped; do
+    rr="$runs/${prefix}rolling$damp" norr="$runs/${prefix}rolling_none$damp"
+    [ -f "$rr/status.csv" ] && [ -f "$norr/status.csv" ] || continue
+    ls "$rr"/*/DONE > /dev/null 2>&1 || { echo "plot_all: no finished run in $rr, no Fig. 7 comparison"; continue; }
+    suffix=""; [ -n "$prefix" ] && suffix=_N300
+    extra=()
+    for d in "$norr"/*/; do
+      [ -s "$d/curve.csv" ] && grep -q "finished:" "$d/log.txt" 2>/dev/null && { v=$(basename "$d"); extra+=("${v%,seed=*}::${d%/}"); }
+    done
+    "$here/plot_sweep.sh" "$rr" "$out/fig7_rr_vs_norr$damp$suffix" \
+      "Fig. 7, with and without RR${damp:+, zeta_roll = 1e-2}${suffix:+ (N = 300)}" ${extra[@]+"${extra[@]}"} || true
   done
-  "$here/plot_sweep.sh" "$runs/${prefix}rolling" "$out/fig7_rr_vs_norr$suffix" "Fig. 7, with and without RR${suffix:+ (N = 300)}" ${extra[@]+"${extra[@]}"} || true
 done
 echo "plot_all: figures in $out"

@@ -29,8 +29,10 @@ run() {  # name recipe [--set ...]
 # says whether everything finished.
 failed=()
 # The Table 1 and rolling sweeps at N = 300 (recipes/sweeps/n300/): what
-# Figs. 4-7 of docs/reproduction.md show today (about 2 h on 2 cores).
-for s in table1_phi0 table1_V0 table1_Vm rolling rolling_none; do
+# Figs. 4-7 of docs/reproduction.md show today (about 2 h on 2 cores, without
+# `rolling`, last: with the recipes' zeta_roll = 1e-4 its aggregation does not
+# reach equilibrium in 2e7 steps, docs/model-choices.md).
+for s in table1_phi0 table1_V0 table1_Vm rolling_damped rolling_none_damped rolling_none rolling; do
   "$wetdem" sweep "recipes/sweeps/n300/$s.json" --out "$runs/n300_$s" -j "$jobs" || failed+=("n300_$s")
 done
 for s in reference_seeds table1_phi0 table1_V0 table1_Vm rolling rolling_none finite_size; do

@@ -66,6 +66,7 @@ struct ContactBatch {
   const double* h = nullptr;      ///< normal deflection R_i + R_j - r (m); gap D = -h
   const double* Rstar = nullptr;  ///< effective radius R_i R_j / (R_i + R_j) (m)
   const double* mstar = nullptr;  ///< effective mass m_i m_j / (m_i + m_j) (kg)
+  const double* inv_mstar = nullptr;  ///< its inverse (m_i + m_j) / (m_i m_j) (1/kg), ABI 4
 
   // -- kinematics (read only) ----------------------------------------------
   /// Relative velocity of the centres, v_j - v_i, including the affine

@@ -30,9 +30,9 @@ inline HertzForce hertz_force(double estar, double Rstar, double h) {
 /// vn from deflection h (h <= 0: not touching yet), with no other force:
 /// W(h_peak) = W(h+) + m* vn²/2, W(h) = (8/15) E* sqrt(R*) h^(5/2), so
 ///   (R* h_peak)^(5/2) = (R* h+)^(5/2) + (15/16) m* vn² R*² / E*.
-/// Returns (R* h_peak)^(5/2) (cheap: no root), the input of hertz_peak_kn().
-inline double hertz_peak_s5(double estar, double Rstar, double mstar, double h, double vn) {
-  const double s = h > 0.0 ? std::sqrt(Rstar * h) : 0.0;
+/// Returns (R* h_peak)^(5/2) (cheap: no root), the input of hertz_peak_kn();
+/// s = sqrt(R* h+) is the contact radius of hertz_force() (0 when apart).
+inline double hertz_peak_s5(double estar, double Rstar, double mstar, double s, double vn) {
   const double s2 = s * s;
   return s2 * s2 * s + (15.0 / 16.0) * mstar * vn * vn * Rstar * Rstar / estar;
 }
