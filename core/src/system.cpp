@@ -801,9 +801,35 @@ void System::update_time_step() {
     dt = time_step.dt;
     return;
   }
+  // Closing-speed bound from the current state (the same after a resume).
+  const Particles& P = particles;
+  const std::size_t n = P.size();
+  double v2 = 0.0, rmax = 0.0;
+#pragma omp simd reduction(max : v2, rmax)
+  for (std::size_t k = 0; k < n; ++k) {
+    const double w = P.vx[k] * P.vx[k] + P.vy[k] * P.vy[k] + P.vz[k] * P.vz[k];
+    v2 = w > v2 ? w : v2;
+    rmax = P.radius[k] > rmax ? P.radius[k] : rmax;
+  }
+  const double emax = std::max({std::abs(cell.rate(0)), std::abs(cell.rate(1)), std::abs(cell.rate(2))});
+  closing_speed_ = 2.0 * std::sqrt(v2) + emax * (2.0 * rmax + neighbours.range + neighbours.skin);
+
   double d = time_step.dt_max;
   if (max_k_over_m_ > 0.0) d = std::min(d, time_step.fraction / std::sqrt(max_k_over_m_));
+  // A pair closes by at most half the gap within which pairs are evaluated
+  // (compute_forces: the laws' range, or the closing band up to skin/4).
+  const double seen = std::max(neighbours.range, 0.25 * neighbours.skin);
+  if (closing_speed_ > 0.0 && seen > 0.0)
+    d = std::min(d, seen / (2.0 * TimeStepPolicy::kDtGrowth * closing_speed_));
+  if (dt > 0.0) d = std::min(d, TimeStepPolicy::kDtGrowth * dt);
   dt = d;
+}
+
+double System::closing_band() const {
+  if (time_step.dt > 0.0) return 0.0;  // fixed dt: the recipe's responsibility
+  // Pairs that may touch within the next step (dt grows by kDtGrowth at most),
+  // with a factor 2 of margin.
+  return std::min(0.25 * neighbours.skin, 2.0 * TimeStepPolicy::kDtGrowth * closing_speed_ * dt);
 }
 
 void System::restore_results(const Sym3& virial, const InteractionCounts& counts, double max_k_over_m) {
@@ -864,7 +890,8 @@ void System::compute_forces() {
                  hist_cols_.data(), ncol, C.size(),
                  C.fx.data(), C.fy.data(), C.fz.data(), C.fn.data(), C.tix.data(), C.tiy.data(), C.tiz.data(),
                  C.tjx.data(), C.tjy.data(), C.tjz.data(),
-                 cell.L[0], cell.L[1], cell.L[2], cell.rate(0), cell.rate(1), cell.rate(2), neighbours.range, dt,
+                 cell.L[0], cell.L[1], cell.L[2], cell.rate(0), cell.rate(1), cell.rate(2),
+                 std::max(neighbours.range, closing_band()), dt,
                  vector_path && vector_path_compiled()};
   const long nc = static_cast<long>(nchunks);
   // One team for the whole evaluation: chunks (static schedule, fixed

@@ -52,10 +52,20 @@ struct InteractionCounts {
 };
 
 /// How the time step is chosen (recipe /time_step).
+///
+/// Automatic (dt = 0): dt = fraction · min over the pairs within reach of
+/// sqrt(m*/max(k_N, k_step)), where k_step is the stiffness a closing pair
+/// will reach in its collision (contact_batch.hpp), bounded by dt_max, by
+/// kDtGrowth times the previous dt, and so that no pair closes by more than
+/// half the distance within which pairs are evaluated.  Pairs that may touch
+/// within the next step are evaluated (System::compute_forces), so a normal
+/// law sees a collision coming even when no law has a range (dry grains).
 struct TimeStepPolicy {
   double dt = 0.0;        ///< > 0: fixed time step (s)
-  double fraction = 0.1;  ///< auto: dt = fraction · min over contacts sqrt(m*/k_N) ...
+  double fraction = 0.1;  ///< auto: the fraction of sqrt(m*/k) above ...
   double dt_max = 0.0;    ///< ... bounded by dt_max (s), which is also used without contacts
+  /// Largest growth of the automatic dt from one step to the next.
+  static constexpr double kDtGrowth = 1.25;
 };
 
 namespace detail {
@@ -136,8 +146,12 @@ class System {
   /// Σ_{i<j} F_ij ⊗ r_ij (N m), symmetric part (F_ij: force by i on j, r_ij = r_j − r_i).
   const Sym3& virial() const { return virial_; }
   const InteractionCounts& counts() const { return counts_; }
-  /// max over pairs in contact of kn/m* (1/s²); 0 when there is no contact.
+  /// max over the pairs evaluated of max(kn (in contact), k_step)/m* (1/s²);
+  /// 0 when there is no contact and no closing pair.
   double max_stiffness_over_mass() const { return max_k_over_m_; }
+  /// Bound on the closing speed of any pair at the last update_time_step():
+  /// 2 max_i |v'_i| + max_α |ε̇_α| (2 R_max + range + skin) (m/s).
+  double closing_speed() const { return closing_speed_; }
 
   // -- derived quantities (deterministic reductions) --
   /// Σ_i m_i v'_i ⊗ v'_i (kg m²/s²).
@@ -167,8 +181,12 @@ class System {
   struct Scratch;
   void gather_forces();
   void spatial_sort();
+  /// Gap (m) below which pairs are evaluated besides the laws' range: those
+  /// that may touch within the next step (TimeStepPolicy).
+  double closing_band() const;
 
   std::vector<LawSlot> laws_;
+  double closing_speed_ = 0.0;                  // set by update_time_step()
   std::vector<double*> hist_cols_;              // the store's history columns
   long laws_generation_ = 0;                    // bumped by set_laws
   long scratch_config_ = -1;                    // laws_generation_ the scratch buffers are sized for
