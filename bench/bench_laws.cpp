@@ -52,7 +52,7 @@ using AVec = std::vector<T, Aligned<T>>;
 struct Frozen {
   std::size_t n = 0, touching = 0, sliding = 0;
   AVec<std::uint32_t> pair, i, j;
-  AVec<double> nx, ny, nz, r, h, Rstar, mstar, inv_mstar, dvx, dvy, dvz, vcx, vcy, vcz, wrx, wry, wrz, wmx, wmy, wmz;
+  AVec<double> nx, ny, nz, r, h, Rstar, mstar, inv_mstar, dvx, dvy, dvz, hdot, vcx, vcy, vcz, wrx, wry, wrz, wmx, wmy, wmz;
   AVec<double> fn_elastic, kn, k_step, fn, ftx, fty, ftz, mx, my, mz;
   AVec<std::uint64_t> flags;
   // history: per law name, its columns (indexed like the arrays above), copied
@@ -104,6 +104,7 @@ std::unique_ptr<Frozen> freeze(const bench::Composition& laws) {
     f->dvx.push_back(dvx);
     f->dvy.push_back(dvy);
     f->dvz.push_back(dvz);
+    f->hdot.push_back(-(dvx * nx + dvy * ny + dvz * nz));
     f->vcx.push_back(dvx - (sy * nz - sz * ny));
     f->vcy.push_back(dvy - (sz * nx - sx * nz));
     f->vcz.push_back(dvz - (sx * ny - sy * nx));
@@ -142,7 +143,7 @@ std::unique_ptr<Frozen> freeze(const bench::Composition& laws) {
     b.pair = &f->pair[k0], b.i = &f->i[k0], b.j = &f->j[k0];
     b.nx = &f->nx[k0], b.ny = &f->ny[k0], b.nz = &f->nz[k0], b.r = &f->r[k0], b.h = &f->h[k0];
     b.Rstar = &f->Rstar[k0], b.mstar = &f->mstar[k0], b.inv_mstar = &f->inv_mstar[k0];
-    b.dvx = &f->dvx[k0], b.dvy = &f->dvy[k0], b.dvz = &f->dvz[k0];
+    b.dvx = &f->dvx[k0], b.dvy = &f->dvy[k0], b.dvz = &f->dvz[k0], b.hdot = &f->hdot[k0];
     b.vcx = &f->vcx[k0], b.vcy = &f->vcy[k0], b.vcz = &f->vcz[k0];
     b.wrx = &f->wrx[k0], b.wry = &f->wry[k0], b.wrz = &f->wrz[k0];
     b.wmx = &f->wmx[k0], b.wmy = &f->wmy[k0], b.wmz = &f->wmz[k0];

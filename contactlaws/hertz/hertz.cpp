@@ -48,12 +48,7 @@ class Hertz final : public ContactLaw {
     double* __restrict fn = b.fn;
     const double* __restrict mstar = b.mstar;
     const double* __restrict inv_mstar = b.inv_mstar;
-    const double* __restrict nx = b.nx;
-    const double* __restrict ny = b.ny;
-    const double* __restrict nz = b.nz;
-    const double* __restrict dvx = b.dvx;
-    const double* __restrict dvy = b.dvy;
-    const double* __restrict dvz = b.dvz;
+    const double* __restrict hdot = b.hdot;
     double* __restrict ks = b.k_step;  // scratch first: q = (k_peak/m*)^5 / (32 E*^5)
     const double half_inv_estar = 0.5 / estar;
     double qmax = 0.0;
@@ -64,7 +59,7 @@ class Hertz final : public ContactLaw {
       fe[k] = touch ? f.fn : fe[k];
       kn[k] = touch ? f.kn : kn[k];
       fn[k] = touch ? fn[k] + f.fn : fn[k];
-      const double vn = -(dvx[k] * nx[k] + dvy[k] * ny[k] + dvz[k] * nz[k]);  // closing speed
+      const double vn = hdot[k];  // closing speed
       const double im = inv_mstar[k], im2 = im * im;
       const double s = f.kn * half_inv_estar;  // sqrt(R* h+), 0 when apart
       const double q = vn > 0.0 ? laws::hertz_peak_s5(estar, Rstar[k], mstar[k], s, vn) * (im2 * im2 * im) : 0.0;

@@ -61,15 +61,13 @@ class Linear final : public ContactLaw {
     double* __restrict fty = b.fty;
     double* __restrict ftz = b.ftz;
     std::uint64_t* __restrict flags = b.flags;
-    const double* __restrict dvx = b.dvx;
-    const double* __restrict dvy = b.dvy;
-    const double* __restrict dvz = b.dvz;
+    const double* __restrict hdot = b.hdot;
     double* __restrict ks = b.k_step;
 #pragma omp simd
     for (std::size_t k = 0; k < n; ++k) {
       const double h = hh[k];
       // a closing pair within reach will touch at K_N: the time step must resolve it already
-      ks[k] = dvx[k] * nx[k] + dvy[k] * ny[k] + dvz[k] * nz[k] < 0.0 ? kN : 0.0;
+      ks[k] = hdot[k] > 0.0 ? kN : 0.0;
       const bool touch = !(h <= 0.0);  // open: no elastic force, the tangential spring is released
       const double fe = kN * h;
       fe_out[k] = touch ? fe : fe_out[k];

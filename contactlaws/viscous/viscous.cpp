@@ -46,12 +46,7 @@ class Viscous final : public ContactLaw {
     const double zeta = zeta_;
     const bool clamp = clamp_;
     const double* __restrict h = b.h;
-    const double* __restrict nx = b.nx;
-    const double* __restrict ny = b.ny;
-    const double* __restrict nz = b.nz;
-    const double* __restrict dvx = b.dvx;
-    const double* __restrict dvy = b.dvy;
-    const double* __restrict dvz = b.dvz;
+    const double* __restrict hdot = b.hdot;  // dh/dt = −(v_j − v_i)·n
     const double* __restrict mstar = b.mstar;
     const double* __restrict kn = b.kn;
     const double* __restrict fe = b.fn_elastic;
@@ -59,10 +54,8 @@ class Viscous final : public ContactLaw {
 #pragma omp simd
     for (std::size_t k = 0; k < n; ++k) {
       const bool touch = h[k] > 0.0;
-      // dh/dt = −(v_j − v_i)·n
-      const double hdot = -(dvx[k] * nx[k] + dvy[k] * ny[k] + dvz[k] * nz[k]);
       const double alpha = 2.0 * zeta * std::sqrt(mstar[k] * kn[k]);
-      double fv = alpha * hdot;
+      double fv = alpha * hdot[k];
       fv = clamp & (fe[k] + fv < 0.0) ? -fe[k] : fv;
       fn[k] = touch ? fn[k] + fv : fn[k];
     }

@@ -70,7 +70,7 @@ struct ChunkScratch {
   alignas(64) double nx[kPad], ny[kPad], nz[kPad], r[kPad], Ra[kPad], Rb[kPad];
   alignas(64) double h[kChunk], Rstar[kChunk], mstar[kChunk], inv_mstar[kChunk];
   alignas(64) double li[kChunk], lj[kChunk], rmin[kChunk];
-  alignas(64) double dvx[kChunk], dvy[kChunk], dvz[kChunk], vcx[kChunk], vcy[kChunk], vcz[kChunk];
+  alignas(64) double dvx[kChunk], dvy[kChunk], dvz[kChunk], hdot[kChunk], vcx[kChunk], vcy[kChunk], vcz[kChunk];
   alignas(64) double wrx[kChunk], wry[kChunk], wrz[kChunk], wmx[kChunk], wmy[kChunk], wmz[kChunk];
   alignas(64) double fn_elastic[kChunk], kn[kChunk], k_step[kChunk], fn[kChunk], ftx[kChunk], fty[kChunk], ftz[kChunk];
   alignas(64) double mx[kChunk], my[kChunk], mz[kChunk];
@@ -266,6 +266,7 @@ void pad_batch(ChunkScratch& s, std::size_t p0, std::size_t n) {
   double* __restrict bdvx = s.dvx;
   double* __restrict bdvy = s.dvy;
   double* __restrict bdvz = s.dvz;
+  double* __restrict bhdot = s.hdot;
   double* __restrict bvcx = s.vcx;
   double* __restrict bvcy = s.vcy;
   double* __restrict bvcz = s.vcz;
@@ -317,6 +318,7 @@ void pad_batch(ChunkScratch& s, std::size_t p0, std::size_t n) {
     bdvx[k] = dvx;
     bdvy[k] = dvy;
     bdvz[k] = dvz;
+    bhdot[k] = -(dvx * nx + dvy * ny + dvz * nz);
     bvcx[k] = dvx - (qy * nz - qz * ny);
     bvcy[k] = dvy - (qz * nx - qx * nz);
     bvcz[k] = dvz - (qx * ny - qy * nx);
@@ -390,6 +392,7 @@ WETDEM_PHASE void geometry_avx512(const Kernel& K, ChunkScratch& s, std::size_t 
     _mm512_store_pd(s.dvx + k, dvx);
     _mm512_store_pd(s.dvy + k, dvy);
     _mm512_store_pd(s.dvz + k, dvz);
+    _mm512_store_pd(s.hdot + k, -(dvx * nx + dvy * ny + dvz * nz));
     _mm512_store_pd(s.vcx + k, dvx - (qy * nz - qz * ny));
     _mm512_store_pd(s.vcy + k, dvy - (qz * nx - qx * nz));
     _mm512_store_pd(s.vcz + k, dvz - (qx * ny - qy * nx));
@@ -571,7 +574,7 @@ struct System::Scratch : ChunkScratch {
     ContactBatch& b = batch;
     b.pair = pair; b.i = i; b.j = j;
     b.nx = nx; b.ny = ny; b.nz = nz; b.r = r; b.h = h; b.Rstar = Rstar; b.mstar = mstar; b.inv_mstar = inv_mstar;
-    b.dvx = dvx; b.dvy = dvy; b.dvz = dvz; b.vcx = vcx; b.vcy = vcy; b.vcz = vcz;
+    b.dvx = dvx; b.dvy = dvy; b.dvz = dvz; b.hdot = hdot; b.vcx = vcx; b.vcy = vcy; b.vcz = vcz;
     b.wrx = wrx; b.wry = wry; b.wrz = wrz; b.wmx = wmx; b.wmy = wmy; b.wmz = wmz;
     b.fn_elastic = fn_elastic; b.kn = kn; b.k_step = k_step; b.fn = fn; b.ftx = ftx; b.fty = fty; b.ftz = ftz;
     b.mx = mx; b.my = my; b.mz = mz; b.flags = flags;

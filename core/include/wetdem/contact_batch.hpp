@@ -74,6 +74,8 @@ struct ContactBatch {
   const double* dvx = nullptr;
   const double* dvy = nullptr;
   const double* dvz = nullptr;
+  /// dh/dt = −(v_j − v_i)·n (m/s), > 0 while the pair closes (ABI 4).
+  const double* hdot = nullptr;
   /// Relative velocity of the contact points (j with respect to i):
   /// dv - (l_i w_i + l_j w_j) x n, with lever arms l = R - h/2 (m/s).
   const double* vcx = nullptr;
