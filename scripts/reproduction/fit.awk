@@ -30,6 +30,7 @@ END {
   print "sample,points,slope,slope_stderr,intercept,intercept_stderr"
   for (k = 1; k <= ns; k++) {
     s = ids[k]; m = n[s]
+    if (m < 2) { printf "%s,%d,,,,\n", s, m; continue }  # no line through one point (a run still in regime II)
     d = m * sxx[s] - sx[s] * sx[s]
     b = (m * sxy[s] - sx[s] * sy[s]) / d
     a = (sy[s] - b * sx[s]) / m
@@ -37,11 +38,11 @@ END {
     se = (m > 2 && rss > 0) ? sqrt(rss / (m - 2)) : 0
     sb = se * sqrt(m / d); sa = se * sqrt(sxx[s] / d)
     printf "%s,%d,%.6f,%.6f,%.6f,%.6f\n", s, m, b, sb, a, sa
-    B[k] = b; A[k] = a
+    B[++nf] = b; A[nf] = a
   }
-  if (ns > 1) {
-    for (k = 1; k <= ns; k++) { mb += B[k] / ns; ma += A[k] / ns }
-    for (k = 1; k <= ns; k++) { vb += (B[k] - mb)^2 / (ns - 1); va += (A[k] - ma)^2 / (ns - 1) }
-    printf "mean_of_%d,,%.6f,%.6f,%.6f,%.6f\n", ns, mb, sqrt(vb), ma, sqrt(va)
+  if (nf > 1) {
+    for (k = 1; k <= nf; k++) { mb += B[k] / nf; ma += A[k] / nf }
+    for (k = 1; k <= nf; k++) { vb += (B[k] - mb)^2 / (nf - 1); va += (A[k] - ma)^2 / (nf - 1) }
+    printf "mean_of_%d,,%.6f,%.6f,%.6f,%.6f\n", nf, mb, sqrt(vb), ma, sqrt(va)
   }
 }

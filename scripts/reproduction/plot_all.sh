@@ -6,6 +6,7 @@
 # RUNS_DIR holds what scripts/reproduction/run_all.sh produced:
 #   reference_4000/curve.csv            one reference cycle at N = 4000
 #   reference_seeds/results.csv         5 samples at N = 1000 (sweep)
+#   reference_seeds_dt/results.csv      the same with the automatic time step
 #   table1_V0/ table1_Vm/ table1_phi0/ rolling/ rolling_none/ finite_size/   (sweeps)
 #   n300_table1_V0/ ... n300_rolling_none/   (the same sweeps at N = 300, recipes/sweeps/n300/)
 #   n300_rolling_damped/ n300_rolling_none_damped/   (rolling at zeta_roll = 1e-2, N = 300)
@@ -26,6 +27,11 @@ have() { [ -f "$1" ] || { echo "plot_all: skipping, no $1"; return 1; }; }
 if have "$runs/reference_seeds/results.csv"; then
   $STATS -v group= "$runs/reference_seeds/results.csv" > "$out/reference_seeds_stats.csv"
   $FIT -v pmin=0.02 -v pmax=2 -v sample=seed "$runs/reference_seeds/results.csv" > "$out/reference_seeds_fit.csv"
+fi
+# the same samples with the automatic time step (docs/reproduction.md, "Time step")
+if have "$runs/reference_seeds_dt/results.csv"; then
+  $STATS -v group= "$runs/reference_seeds_dt/results.csv" > "$out/reference_seeds_dt_stats.csv"
+  $FIT -v pmin=0.02 -v pmax=2 -v sample=seed "$runs/reference_seeds_dt/results.csv" > "$out/reference_seeds_dt_fit.csv"
 fi
 if have "$runs/reference_4000/curve.csv"; then
   $FIT -v pmin=0.02 -v pmax=2 "$runs/reference_4000/curve.csv" > "$out/reference_4000_fit.csv"
@@ -93,8 +99,8 @@ fi
 for spec in "table1_phi0:fig4_phi0:Fig. 4, effect of phi0" "table1_V0:fig5_V0:Fig. 5, effect of V0/V*" \
             "table1_Vm:fig6_Vm:Fig. 6, effect of V_m/a^3" "rolling:fig7_rr:Fig. 7, linear contacts with RR" \
             "rolling_none:fig7_norr:Fig. 7, linear contacts without RR" \
-            "rolling_damped:fig7_rr_damped:Fig. 7, with RR, zeta_roll = 1e-2" \
-            "rolling_none_damped:fig7_norr_damped:Fig. 7, without RR, zeta_roll = 1e-2" "finite_size:finite_size:Finite size"; do
+            "rolling_damped:fig7_rr_damped:Fig. 7, with RR, zeta-roll = 1e-2" \
+            "rolling_none_damped:fig7_norr_damped:Fig. 7, without RR, zeta-roll = 1e-2" "finite_size:finite_size:Finite size"; do
   IFS=: read -r name fig title <<< "$spec"
   for prefix in "" n300_; do
     [ -f "$runs/$prefix$name/status.csv" ] || { echo "plot_all: skipping, no $runs/$prefix$name"; continue; }
@@ -123,7 +129,7 @@ for prefix in "" n300_; do
       [ -s "$d/curve.csv" ] && grep -q "finished:" "$d/log.txt" 2>/dev/null && { v=$(basename "$d"); extra+=("${v%,seed=*}::${d%/}"); }
     done
     "$here/plot_sweep.sh" "$rr" "$out/fig7_rr_vs_norr$damp$suffix" \
-      "Fig. 7, with and without RR${damp:+, zeta_roll = 1e-2}${suffix:+ (N = 300)}" ${extra[@]+"${extra[@]}"} || true
+      "Fig. 7, with and without RR${damp:+, zeta-roll = 1e-2}${suffix:+ (N = 300)}" ${extra[@]+"${extra[@]}"} || true
   done
 done
 echo "plot_all: figures in $out"
