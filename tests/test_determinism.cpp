@@ -3,6 +3,8 @@
 // the same time series as one that was not interrupted.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <signal.h>
 #include <unistd.h>
 
@@ -62,6 +64,34 @@ TEST(Determinism, OneAndTwoThreadsGiveTheSameBits) {
   run(b, 400);
   ASSERT_GT(a.neighbours.rebuilds(), 2);
   ASSERT_GT(a.counts().sliding, 0u);
+  expect_identical(a, b);
+}
+
+// The automatic time step (stiffest pair, closing pairs, closing band of
+// the dry linear contacts, growth cap) is the same for any thread count.
+TEST(Determinism, AutomaticTimeStepIsTheSameForOneAndTwoThreads) {
+  System a, b;
+  agitated_dense_system(a, 1);
+  agitated_dense_system(b, 2);
+  auto vv = test::make_verlet();
+  std::vector<double> dta, dtb;
+  for (System* s : {&a, &b}) {
+    s->time_step.dt = 0.0;
+    s->time_step.fraction = 0.1;
+    s->time_step.dt_max = 1e-2;
+    s->compute_forces();
+    auto& dts = s == &a ? dta : dtb;
+    for (int k = 0; k < 300; ++k) {
+      s->update_time_step();
+      dts.push_back(s->dt);
+      dts.push_back(s->max_stiffness_over_mass());
+      vv->step(*s);
+    }
+  }
+  EXPECT_TRUE(same_bits(dta, dtb)) << "time steps differ";
+  double dt_min = 1.0;
+  for (std::size_t k = 0; k < dta.size(); k += 2) dt_min = std::min(dt_min, dta[k]);
+  EXPECT_LT(dt_min, 1e-2);  // the bound acted
   expect_identical(a, b);
 }
 
@@ -130,7 +160,7 @@ fs::path long_recipe(const std::string& name) {
   "particles": {"file": "grains.csv", "density": 1.0},
   "cell": {"L": [10, 10, 10], "mass_factor": 0.1},
   "contact_laws": [{"law": "linear", "K_N": 1000.0, "mu": 0.3}, {"law": "viscous", "zeta": 0.05}],
-  "time_step": {"dt": 1e-3},
+  "time_step": {"fraction": 0.1, "dt_max": 0.01},
   "output": {"checkpoint_minutes": 0.002},
   "protocol": [{"protocol": "dynamics", "steps": 6000, "every": 10},
                {"protocol": "dynamics", "steps": 6000, "every": 10, "control": "pressure", "P": 5.0,

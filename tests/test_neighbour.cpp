@@ -68,7 +68,8 @@ TEST_P(NeighbourVsBruteForce, ListEqualsBruteForceAtRebuildAndCoversAllInteracti
     g.push_back({{c.L[0] * rng.uniform(), c.L[1] * rng.uniform(), c.L[2] * rng.uniform()},
                  c.rmin + (c.rmax - c.rmin) * rng.uniform()});
   test::setup(s, c.L, g, {{"linear", {{"K_N", 1.0}, {"mu", 0.0}}}}, 1.0, c.skin);
-  s.dt = 1.0;  // not integrating: positions are moved by hand below
+  s.dt = s.time_step.dt = 1.0;  // not integrating: positions are moved by hand below; a fixed dt
+                                // keeps the list at the laws' range (no closing band)
   s.max_overlap_fraction = 1e9;  // random grains overlap: not a blow-up here
   s.compute_forces();
   expect_sorted_unique(s);

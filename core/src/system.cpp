@@ -697,8 +697,15 @@ void System::set_laws(std::vector<LawSlot> laws) {
     }
   }
   laws_ = std::move(laws);
-  neighbours.range = interaction_range();
+  neighbours.range = list_range();
   neighbours.valid = false;
+}
+
+double System::list_range() const {
+  // The automatic time step evaluates pairs up to skin/4 apart when they
+  // close fast (closing_band()): the list must hold them all.
+  const double r = interaction_range();
+  return time_step.dt > 0.0 ? r : std::max(r, 0.25 * neighbours.skin);
 }
 
 double System::interaction_range() const {
@@ -799,12 +806,7 @@ void System::spatial_sort() {
   last_sort = neighbours.rebuilds();
 }
 
-void System::update_time_step() {
-  if (time_step.dt > 0.0) {
-    dt = time_step.dt;
-    return;
-  }
-  // Closing-speed bound from the current state (the same after a resume).
+double System::closing_speed_bound() const {
   const Particles& P = particles;
   const std::size_t n = P.size();
   double v2 = 0.0, rmax = 0.0;
@@ -815,24 +817,33 @@ void System::update_time_step() {
     rmax = P.radius[k] > rmax ? P.radius[k] : rmax;
   }
   const double emax = std::max({std::abs(cell.rate(0)), std::abs(cell.rate(1)), std::abs(cell.rate(2))});
-  closing_speed_ = 2.0 * std::sqrt(v2) + emax * (2.0 * rmax + neighbours.range + neighbours.skin);
+  return 2.0 * std::sqrt(v2) + emax * (2.0 * rmax + neighbours.range + neighbours.skin);
+}
 
+void System::update_time_step() {
+  if (time_step.dt > 0.0) {
+    dt = time_step.dt;
+    return;
+  }
   double d = time_step.dt_max;
   if (max_k_over_m_ > 0.0) d = std::min(d, time_step.fraction / std::sqrt(max_k_over_m_));
   // A pair closes by at most half the gap within which pairs are evaluated
   // (compute_forces: the laws' range, or the closing band up to skin/4).
-  const double seen = std::max(neighbours.range, 0.25 * neighbours.skin);
-  if (closing_speed_ > 0.0 && seen > 0.0)
-    d = std::min(d, seen / (2.0 * TimeStepPolicy::kDtGrowth * closing_speed_));
+  // The closing speed is taken from the current state (the same after a resume).
+  const double seen = std::max(interaction_range(), 0.25 * neighbours.skin);
+  const double u = closing_speed_bound();
+  if (u > 0.0 && seen > 0.0) d = std::min(d, seen / (2.0 * TimeStepPolicy::kDtGrowth * u));
   if (dt > 0.0) d = std::min(d, TimeStepPolicy::kDtGrowth * dt);
   dt = d;
 }
 
 double System::closing_band() const {
   if (time_step.dt > 0.0) return 0.0;  // fixed dt: the recipe's responsibility
+  const double cap = 0.25 * neighbours.skin;
+  if (interaction_range() >= cap) return 0.0;  // the laws' range already covers it
   // Pairs that may touch within the next step (dt grows by kDtGrowth at most),
-  // with a factor 2 of margin.
-  return std::min(0.25 * neighbours.skin, 2.0 * TimeStepPolicy::kDtGrowth * closing_speed_ * dt);
+  // with a factor 2 of margin; the closing speed of the state being evaluated.
+  return std::min(cap, 2.0 * TimeStepPolicy::kDtGrowth * closing_speed_bound() * dt);
 }
 
 void System::restore_results(const Sym3& virial, const InteractionCounts& counts, double max_k_over_m) {
@@ -861,10 +872,11 @@ void System::rebuild_pair_indices() {
 }
 
 void System::compute_forces() {
+  if (neighbours.range != list_range()) neighbours.valid = false;  // policy or skin changed
   if (neighbours.needs_rebuild(particles, cell)) {
     check_finite_positions(particles);  // before the sort bins them
     if (sort_interval > 0 && neighbours.rebuilds() - last_sort >= sort_interval) spatial_sort();
-    neighbours.range = interaction_range();
+    neighbours.range = list_range();
     neighbours.rebuild(particles, cell, contacts);
     rebuild_pair_indices();
   }
@@ -894,7 +906,7 @@ void System::compute_forces() {
                  C.fx.data(), C.fy.data(), C.fz.data(), C.fn.data(), C.tix.data(), C.tiy.data(), C.tiz.data(),
                  C.tjx.data(), C.tjy.data(), C.tjz.data(),
                  cell.L[0], cell.L[1], cell.L[2], cell.rate(0), cell.rate(1), cell.rate(2),
-                 std::max(neighbours.range, closing_band()), dt,
+                 std::max(interaction_range(), closing_band()), dt,
                  vector_path && vector_path_compiled()};
   const long nc = static_cast<long>(nchunks);
   // One team for the whole evaluation: chunks (static schedule, fixed

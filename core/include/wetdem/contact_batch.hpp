@@ -109,7 +109,10 @@ struct ContactBatch {
   /// that a collision is resolved from its first step (a Hertz contact has no
   /// stiffness at first touch).  The kernel takes
   /// dt <= fraction sqrt(m* / max(kn, k_step)) over the pairs of the step
-  /// (TimeStepPolicy, system.hpp); it never enters a force.
+  /// (TimeStepPolicy, system.hpp); it never enters a force.  Zeroed by the
+  /// kernel and owned by the normal law (which may overwrite it, and may set
+  /// it only for the pairs with the batch's largest k_step/m*: the kernel
+  /// uses the maximum); a law after the normal one may only raise it.
   double* k_step = nullptr;
   double* fn = nullptr;          ///< total normal force (N, repulsive > 0) — every law adds its part
   double* ftx = nullptr;         ///< tangential force on j (N), in the tangent plane

@@ -149,9 +149,9 @@ class System {
   /// max over the pairs evaluated of max(kn (in contact), k_step)/m* (1/s²);
   /// 0 when there is no contact and no closing pair.
   double max_stiffness_over_mass() const { return max_k_over_m_; }
-  /// Bound on the closing speed of any pair at the last update_time_step():
+  /// Bound on the closing speed of any pair in the current state:
   /// 2 max_i |v'_i| + max_α |ε̇_α| (2 R_max + range + skin) (m/s).
-  double closing_speed() const { return closing_speed_; }
+  double closing_speed_bound() const;
 
   // -- derived quantities (deterministic reductions) --
   /// Σ_i m_i v'_i ⊗ v'_i (kg m²/s²).
@@ -184,9 +184,11 @@ class System {
   /// Gap (m) below which pairs are evaluated besides the laws' range: those
   /// that may touch within the next step (TimeStepPolicy).
   double closing_band() const;
+  /// Range the neighbour list covers: the laws' range, and under the
+  /// automatic time step at least skin/4 (the largest closing band).
+  double list_range() const;
 
   std::vector<LawSlot> laws_;
-  double closing_speed_ = 0.0;                  // set by update_time_step()
   std::vector<double*> hist_cols_;              // the store's history columns
   long laws_generation_ = 0;                    // bumped by set_laws
   long scratch_config_ = -1;                    // laws_generation_ the scratch buffers are sized for
