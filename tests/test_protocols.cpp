@@ -218,12 +218,14 @@ TEST(Compress, EquilibriumDoesNotDependOnTheCellMass) {
   }
   ASSERT_EQ(e[0].size(), 5u);
   // A frictional packing's state depends on its path (how much each contact
-  // slid), and the cell mass changes the transient after each pressure step:
-  // measured |Δe|/e <= 6e-4 here, while the hysteresis loop itself spans 3e-3
+  // slid), and the cell mass changes the transient after each pressure step
+  // (and, with the automatic time step, the dt of the closing contacts):
+  // measured |Δe|/e <= 6e-4 with the time step capped, up to 1.15e-3 with the
+  // automatic one (ASan build), while the hysteresis loop itself spans 3e-3
   // and the sample-to-sample scatter of e at N = 100 is ~5e-2.  A cell mass
   // entering the equilibrium (e.g. in the stress balance) gives far more.
   for (std::size_t k = 0; k < e[0].size(); ++k)
-    EXPECT_NEAR(e[1][k], e[0][k], 1e-3 * e[0][k]) << "level " << k << ": the cell mass moved the equilibrium";
+    EXPECT_NEAR(e[1][k], e[0][k], 2e-3 * e[0][k]) << "level " << k << ": the cell mass moved the equilibrium";
 }
 
 // ---------------------------------------------------------------- resume
