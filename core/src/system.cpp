@@ -828,9 +828,10 @@ void System::update_time_step() {
   double d = time_step.dt_max;
   if (max_k_over_m_ > 0.0) d = std::min(d, time_step.fraction / std::sqrt(max_k_over_m_));
   // A pair closes by at most half the gap within which pairs are evaluated
-  // (compute_forces: the laws' range, or the closing band up to skin/4).
+  // (compute_forces: the laws' range, or the closing band up to skin/4 —
+  // the range the list covers).
   // The closing speed is taken from the current state (the same after a resume).
-  const double seen = std::max(interaction_range(), 0.25 * neighbours.skin);
+  const double seen = list_range();
   const double u = closing_speed_bound();
   if (u > 0.0 && seen > 0.0) d = std::min(d, seen / (2.0 * TimeStepPolicy::kDtGrowth * u));
   if (dt > 0.0) d = std::min(d, TimeStepPolicy::kDtGrowth * dt);
