@@ -24,39 +24,66 @@ namespace {
 /// does not depend on the thread count).
 constexpr long kParallelGrains = 1024;
 
+/// The raw arrays of the grain loops, non-aliasing (so that they vectorise).
+struct GrainArrays {
+  double* __restrict vx; double* __restrict vy; double* __restrict vz;
+  double* __restrict wx; double* __restrict wy; double* __restrict wz;
+  double* __restrict sx; double* __restrict sy; double* __restrict sz;
+  const double* __restrict fx; const double* __restrict fy; const double* __restrict fz;
+  const double* __restrict tx; const double* __restrict ty; const double* __restrict tz;
+  const double* __restrict im; const double* __restrict ii;
+  explicit GrainArrays(Particles& P)
+      : vx(P.vx.data()), vy(P.vy.data()), vz(P.vz.data()), wx(P.wx.data()), wy(P.wy.data()), wz(P.wz.data()),
+        sx(P.sx.data()), sy(P.sy.data()), sz(P.sz.data()), fx(P.fx.data()), fy(P.fy.data()), fz(P.fz.data()),
+        tx(P.tx.data()), ty(P.ty.data()), tz(P.tz.data()), im(P.inv_mass.data()), ii(P.inv_inertia.data()) {}
+};
+
 /// v' += tau (F/m − ε̇ ⊙ v'),  ω += tau T/I.
 void kick_grains(System& s, double tau) {
-  Particles& P = s.particles;
+  const GrainArrays g(s.particles);
   const double e0 = s.cell.rate(0), e1 = s.cell.rate(1), e2 = s.cell.rate(2);
-  const long n = static_cast<long>(P.size());
-#pragma omp parallel for schedule(static) num_threads(s.threads) if (s.threads > 1 && n >= kParallelGrains)
+  const long n = static_cast<long>(s.particles.size());
+#pragma omp parallel for simd schedule(static) num_threads(s.threads) if (s.threads > 1 && n >= kParallelGrains)
   for (long k = 0; k < n; ++k) {
-    const double im = P.inv_mass[k], ii = P.inv_inertia[k];
-    P.vx[k] += tau * (P.fx[k] * im - e0 * P.vx[k]);
-    P.vy[k] += tau * (P.fy[k] * im - e1 * P.vy[k]);
-    P.vz[k] += tau * (P.fz[k] * im - e2 * P.vz[k]);
-    P.wx[k] += tau * P.tx[k] * ii;
-    P.wy[k] += tau * P.ty[k] * ii;
-    P.wz[k] += tau * P.tz[k] * ii;
+    g.vx[k] += tau * (g.fx[k] * g.im[k] - e0 * g.vx[k]);
+    g.vy[k] += tau * (g.fy[k] * g.im[k] - e1 * g.vy[k]);
+    g.vz[k] += tau * (g.fz[k] * g.im[k] - e2 * g.vz[k]);
+    g.wx[k] += tau * g.tx[k] * g.ii[k];
+    g.wy[k] += tau * g.ty[k] * g.ii[k];
+    g.wz[k] += tau * g.tz[k] * g.ii[k];
   }
 }
 
-/// s += tau v' ⊘ L_mid with the mid-step edges.
-void drift_grains(System& s, double tau) {
+/// The first half kick and the drift in one pass over the grains:
+/// v' += half (F/m − ε̇ ⊙ v'),  ω += half T/I,  then s += dt v' ⊘ L_mid with
+/// the mid-step edges (the same arithmetic, per grain, as a kick followed by
+/// a drift: the same bits).
+void kick_drift_grains(System& s, double half, double dt) {
   Particles& P = s.particles;
   const Cell& c = s.cell;
+  const double e0 = c.rate(0), e1 = c.rate(1), e2 = c.rate(2);
   double inv[3];
   for (int a = 0; a < 3; ++a) {
-    const double Lmid = c.control[a] == AxisControl::Stress ? c.L[a] + 0.5 * tau * c.Ldot[a]
-                                                             : c.L[a] * std::exp(0.5 * tau * c.strain_rate[a]);
-    inv[a] = tau / Lmid;
+    const double Lmid = c.control[a] == AxisControl::Stress ? c.L[a] + 0.5 * dt * c.Ldot[a]
+                                                             : c.L[a] * std::exp(0.5 * dt * c.strain_rate[a]);
+    inv[a] = dt / Lmid;
   }
+  const GrainArrays g(P);
   const long n = static_cast<long>(P.size());
-#pragma omp parallel for schedule(static) num_threads(s.threads) if (s.threads > 1 && n >= kParallelGrains)
+#pragma omp parallel for simd schedule(static) num_threads(s.threads) if (s.threads > 1 && n >= kParallelGrains)
   for (long k = 0; k < n; ++k) {
-    P.sx[k] += inv[0] * P.vx[k];
-    P.sy[k] += inv[1] * P.vy[k];
-    P.sz[k] += inv[2] * P.vz[k];
+    const double ux = g.vx[k] + half * (g.fx[k] * g.im[k] - e0 * g.vx[k]);
+    const double uy = g.vy[k] + half * (g.fy[k] * g.im[k] - e1 * g.vy[k]);
+    const double uz = g.vz[k] + half * (g.fz[k] * g.im[k] - e2 * g.vz[k]);
+    g.vx[k] = ux;
+    g.vy[k] = uy;
+    g.vz[k] = uz;
+    g.wx[k] += half * g.tx[k] * g.ii[k];
+    g.wy[k] += half * g.ty[k] * g.ii[k];
+    g.wz[k] += half * g.tz[k] * g.ii[k];
+    g.sx[k] += inv[0] * ux;
+    g.sy[k] += inv[1] * uy;
+    g.sz[k] += inv[2] * uz;
   }
 }
 
@@ -67,8 +94,7 @@ class VelocityVerlet final : public Integrator {
     if (!s.forces_valid) s.compute_forces();
     const double half = 0.5 * s.dt;
     kick_cell(s, half);
-    kick_grains(s, half);
-    drift_grains(s, s.dt);
+    kick_drift_grains(s, half, s.dt);
     drift_cell(s, s.dt);
     s.compute_forces();
     kick_grains(s, half);
