@@ -2,6 +2,10 @@
 // overwrite, blow-up handling, `check` and `modules`.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cstdio>
+#include <vector>
+
 #include <nlohmann/json.hpp>
 
 #include "cli.hpp"
@@ -152,4 +156,36 @@ TEST(Cli, ModulesListsLawsWithParametersAndUnits) {
   EXPECT_HAS(r.output, "N/m");
   EXPECT_HAS(r.output, "protocol dynamics");
   EXPECT_HAS(r.output, "integrator velocity_verlet");
+}
+
+// Every recipe and sweep file shipped in recipes/ is valid as it stands: the
+// recipes pass `check` (every key, range and module), the sweeps expand with
+// every variant validated (`sweep --dry-run`).  A key renamed in the code, or a
+// pinned override that no longer applies, fails here instead of in a user's run.
+TEST(Cli, EveryShippedRecipeAndSweepIsValid) {
+  const fs::path root = fs::path(WETDEM_TEST_SOURCE_DIR) / "recipes";
+  ASSERT_TRUE(fs::is_directory(root)) << root;
+  std::vector<fs::path> files;
+  for (const auto& e : fs::recursive_directory_iterator(root))
+    if (e.is_regular_file() && e.path().extension() == ".json") files.push_back(e.path());
+  std::sort(files.begin(), files.end());
+  int recipes = 0, sweeps = 0;
+  const fs::path out = fresh_dir("cli_shipped_recipes") / "dry";
+  for (const fs::path& f : files) {
+    const nlohmann::json j = nlohmann::json::parse(read_text(f));
+    if (j.contains("recipe")) {
+      const auto r = wetdem_cli("sweep " + f.string() + " --out " + out.string() + " --dry-run");
+      EXPECT_EQ(r.status, 0) << f << ":\n" << r.output;
+      EXPECT_HAS(r.output, "variants of");
+      EXPECT_FALSE(fs::exists(out)) << "a dry run writes nothing";
+      ++sweeps;
+    } else {
+      const auto r = wetdem_cli("check " + f.string());
+      EXPECT_EQ(r.status, 0) << f << ":\n" << r.output;
+      ++recipes;
+    }
+  }
+  std::printf("[cli] %d recipes and %d sweep files checked\n", recipes, sweeps);
+  EXPECT_GE(recipes, 25);
+  EXPECT_GE(sweeps, 15);
 }

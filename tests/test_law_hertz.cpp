@@ -175,33 +175,41 @@ TEST(LawHertz, TimeStepResolvesTheCollisionAClosingPairWillHave) {
 // With the automatic time step and no useful dt_max, a collision that starts
 // at a vanishing deflection (K_N ≈ 0) is resolved from its first step: the
 // same restitution, deflection and contact time as with a small fixed dt.
+// At the recipes' fractions of sqrt(m*/k): 0.1 (the default) and 0.2 (the
+// reference recipes since the five-sample check of docs/performance.md).
+// Velocity Verlet's errors are of second order in dt: twice the fraction,
+// about four times the error, and the bounds below still catch a wrong
+// stiffness bound (a dt from K_N(h) at first touch gives |e - 1| ~ 1).
 TEST(LawHertz, AutomaticTimeStepResolvesACollisionFromFirstTouch) {
-  const double E = 7e10, nu = 0.3, Es = E / (2 * (1 - nu * nu)), v = 0.3;
-  System s;
-  const Vec x0{0.4 * kL, 0.5 * kL, 0.5 * kL};
-  const double mass = 2500.0 * 4.0 / 3.0 * M_PI * kR * kR * kR, mstar = mass / 2, Rstar = kR / 2;
-  const double hmax = std::pow(15.0 / 16.0 * mstar * v * v / (Es * std::sqrt(Rstar)), 0.4);
-  const double tc = 2.868 * std::pow(mstar * mstar / (Rstar * Es * Es * v), 0.2);
-  const double h0 = 1e-8 * hmax;  // touching, K_N(h0) = 1e-4 K_N(h_max)
-  test::setup(s, {kL, kL, kL}, {{x0, kR, {0.5 * v, 0, 0}}, {x0 + Vec{2 * kR - h0, 0, 0}, kR, {-0.5 * v, 0, 0}}},
-              {{"hertz", {{"E", E}, {"nu", nu}}}}, 2500.0, 0.2 * kR);
-  s.time_step.dt = 0.0;
-  s.time_step.fraction = 0.1;
-  s.time_step.dt_max = 1.0;  // no bound at all
-  s.compute_forces();
-  s.update_time_step();
-  const double dt0 = s.dt;
-  EXPECT_LE(rel(dt0, 0.1 / std::sqrt(2 * Es * std::sqrt(Rstar * hmax) / mstar)), 1e-9);
-  auto integ = test::make_verlet();
-  const Collision col = collide(s, *integ, 0.0);
-  ASSERT_TRUE(col.separated);
-  std::printf("[hertz] collision from first touch, automatic dt: %ld steps, first dt %.3g s = t_c/%.0f, |e - 1| = %.2e, "
-              "h_max error %.2e, t_c error %.2e\n",
-              col.steps, dt0, tc / dt0, std::abs(col.e - 1), rel(col.h_max, hmax), rel(col.t_contact, tc));
-  EXPECT_GE(col.steps, 25);
-  EXPECT_LE(std::abs(col.e - 1.0), 2e-3);
-  EXPECT_LE(rel(col.h_max, hmax), 5e-3);
-  EXPECT_LE(rel(col.t_contact, tc), 0.01);
+  for (double fraction : {0.1, 0.2}) {
+    const double E = 7e10, nu = 0.3, Es = E / (2 * (1 - nu * nu)), v = 0.3;
+    System s;
+    const Vec x0{0.4 * kL, 0.5 * kL, 0.5 * kL};
+    const double mass = 2500.0 * 4.0 / 3.0 * M_PI * kR * kR * kR, mstar = mass / 2, Rstar = kR / 2;
+    const double hmax = std::pow(15.0 / 16.0 * mstar * v * v / (Es * std::sqrt(Rstar)), 0.4);
+    const double tc = 2.868 * std::pow(mstar * mstar / (Rstar * Es * Es * v), 0.2);
+    const double h0 = 1e-8 * hmax;  // touching, K_N(h0) = 1e-4 K_N(h_max)
+    test::setup(s, {kL, kL, kL}, {{x0, kR, {0.5 * v, 0, 0}}, {x0 + Vec{2 * kR - h0, 0, 0}, kR, {-0.5 * v, 0, 0}}},
+                {{"hertz", {{"E", E}, {"nu", nu}}}}, 2500.0, 0.2 * kR);
+    s.time_step.dt = 0.0;
+    s.time_step.fraction = fraction;
+    s.time_step.dt_max = 1.0;  // no bound at all
+    s.compute_forces();
+    s.update_time_step();
+    const double dt0 = s.dt;
+    EXPECT_LE(rel(dt0, fraction / std::sqrt(2 * Es * std::sqrt(Rstar * hmax) / mstar)), 1e-9);
+    auto integ = test::make_verlet();
+    const Collision col = collide(s, *integ, 0.0);
+    ASSERT_TRUE(col.separated);
+    std::printf("[hertz] collision from first touch, automatic dt at fraction %.1f: %ld steps, first dt %.3g s = "
+                "t_c/%.0f, |e - 1| = %.2e, h_max error %.2e, t_c error %.2e\n",
+                fraction, col.steps, dt0, tc / dt0, std::abs(col.e - 1), rel(col.h_max, hmax), rel(col.t_contact, tc));
+    const double q = fraction / 0.1;  // error scale: (dt / dt at 0.1)^2
+    EXPECT_GE(col.steps, 25 / q) << "fraction " << fraction;
+    EXPECT_LE(std::abs(col.e - 1.0), 2e-3 * q * q) << "fraction " << fraction;
+    EXPECT_LE(rel(col.h_max, hmax), 5e-3 * q * q) << "fraction " << fraction;
+    EXPECT_LE(rel(col.t_contact, tc), 0.01 * q) << "fraction " << fraction;
+  }
 }
 
 // Dry grains: no law has a range, yet a pair closing from a gap is evaluated

@@ -7,6 +7,7 @@
 #   reference_4000/curve.csv            one reference cycle at N = 4000
 #   reference_seeds/results.csv         5 samples at N = 1000 (sweep)
 #   reference_seeds_dt/results.csv      the same with the automatic time step
+#   reference_seeds_f02/results.csv     the same at the time-step fraction 0.2
 #   table1_V0/ table1_Vm/ table1_phi0/ rolling/ rolling_none/ finite_size/   (sweeps)
 #   n300_table1_V0/ ... n300_rolling_none/   (the same sweeps at N = 300, recipes/sweeps/n300/)
 #   n300_rolling_damped/ n300_rolling_none_damped/   (rolling at zeta_roll = 1e-2, N = 300)
@@ -32,6 +33,11 @@ fi
 if have "$runs/reference_seeds_dt/results.csv"; then
   $STATS -v group= "$runs/reference_seeds_dt/results.csv" > "$out/reference_seeds_dt_stats.csv"
   $FIT -v pmin=0.02 -v pmax=2 -v sample=seed "$runs/reference_seeds_dt/results.csv" > "$out/reference_seeds_dt_fit.csv"
+fi
+# and at the time-step fraction 0.2 (docs/performance.md, time to solution)
+if have "$runs/reference_seeds_f02/results.csv"; then
+  $STATS -v group= "$runs/reference_seeds_f02/results.csv" > "$out/reference_seeds_f02_stats.csv"
+  $FIT -v pmin=0.02 -v pmax=2 -v sample=seed "$runs/reference_seeds_f02/results.csv" > "$out/reference_seeds_f02_fit.csv"
 fi
 if have "$runs/reference_4000/curve.csv"; then
   $FIT -v pmin=0.02 -v pmax=2 "$runs/reference_4000/curve.csv" > "$out/reference_4000_fit.csv"

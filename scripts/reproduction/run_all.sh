@@ -35,7 +35,7 @@ failed=()
 for s in table1_phi0 table1_V0 table1_Vm rolling_damped rolling_none_damped rolling_none rolling; do
   "$wetdem" sweep "recipes/sweeps/n300/$s.json" --out "$runs/n300_$s" -j "$jobs" || failed+=("n300_$s")
 done
-for s in reference_seeds reference_seeds_dt table1_phi0 table1_V0 table1_Vm rolling rolling_none finite_size; do
+for s in reference_seeds reference_seeds_dt reference_seeds_f02 table1_phi0 table1_V0 table1_Vm rolling rolling_none finite_size; do
   "$wetdem" sweep "recipes/sweeps/$s.json" --out "$runs/$s" -j "$jobs" || failed+=("$s")
 done
 run reference_4000 recipes/reference.json --threads "$jobs" || failed+=(reference_4000)
