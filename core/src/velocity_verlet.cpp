@@ -38,20 +38,23 @@ struct GrainArrays {
         tx(P.tx.data()), ty(P.ty.data()), tz(P.tz.data()), im(P.inv_mass.data()), ii(P.inv_inertia.data()) {}
 };
 
-/// v' += tau (F/m − ε̇ ⊙ v'),  ω += tau T/I.
+/// Grain k: v' += tau (F/m − ε̇ ⊙ v'),  ω += tau T/I.
+inline void kick(const GrainArrays& g, long k, double tau, double e0, double e1, double e2) {
+  g.vx[k] += tau * (g.fx[k] * g.im[k] - e0 * g.vx[k]);
+  g.vy[k] += tau * (g.fy[k] * g.im[k] - e1 * g.vy[k]);
+  g.vz[k] += tau * (g.fz[k] * g.im[k] - e2 * g.vz[k]);
+  g.wx[k] += tau * g.tx[k] * g.ii[k];
+  g.wy[k] += tau * g.ty[k] * g.ii[k];
+  g.wz[k] += tau * g.tz[k] * g.ii[k];
+}
+
+/// The kick of every grain.
 void kick_grains(System& s, double tau) {
   const GrainArrays g(s.particles);
   const double e0 = s.cell.rate(0), e1 = s.cell.rate(1), e2 = s.cell.rate(2);
   const long n = static_cast<long>(s.particles.size());
 #pragma omp parallel for simd schedule(static) num_threads(s.threads) if (s.threads > 1 && n >= kParallelGrains)
-  for (long k = 0; k < n; ++k) {
-    g.vx[k] += tau * (g.fx[k] * g.im[k] - e0 * g.vx[k]);
-    g.vy[k] += tau * (g.fy[k] * g.im[k] - e1 * g.vy[k]);
-    g.vz[k] += tau * (g.fz[k] * g.im[k] - e2 * g.vz[k]);
-    g.wx[k] += tau * g.tx[k] * g.ii[k];
-    g.wy[k] += tau * g.ty[k] * g.ii[k];
-    g.wz[k] += tau * g.tz[k] * g.ii[k];
-  }
+  for (long k = 0; k < n; ++k) kick(g, k, tau, e0, e1, e2);
 }
 
 /// The first half kick and the drift in one pass over the grains:
@@ -72,18 +75,10 @@ void kick_drift_grains(System& s, double half, double dt) {
   const long n = static_cast<long>(P.size());
 #pragma omp parallel for simd schedule(static) num_threads(s.threads) if (s.threads > 1 && n >= kParallelGrains)
   for (long k = 0; k < n; ++k) {
-    const double ux = g.vx[k] + half * (g.fx[k] * g.im[k] - e0 * g.vx[k]);
-    const double uy = g.vy[k] + half * (g.fy[k] * g.im[k] - e1 * g.vy[k]);
-    const double uz = g.vz[k] + half * (g.fz[k] * g.im[k] - e2 * g.vz[k]);
-    g.vx[k] = ux;
-    g.vy[k] = uy;
-    g.vz[k] = uz;
-    g.wx[k] += half * g.tx[k] * g.ii[k];
-    g.wy[k] += half * g.ty[k] * g.ii[k];
-    g.wz[k] += half * g.tz[k] * g.ii[k];
-    g.sx[k] += inv[0] * ux;
-    g.sy[k] += inv[1] * uy;
-    g.sz[k] += inv[2] * uz;
+    kick(g, k, half, e0, e1, e2);
+    g.sx[k] += inv[0] * g.vx[k];
+    g.sy[k] += inv[1] * g.vy[k];
+    g.sz[k] += inv[2] * g.vz[k];
   }
 }
 
