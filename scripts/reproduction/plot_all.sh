@@ -25,20 +25,13 @@ paper_fit='-0.3576*log10(x)+0.9727'
 have() { [ -f "$1" ] || { echo "plot_all: skipping, no $1"; return 1; }; }
 
 # ---- statistics tables -------------------------------------------------------
-if have "$runs/reference_seeds/results.csv"; then
-  $STATS -v group= "$runs/reference_seeds/results.csv" > "$out/reference_seeds_stats.csv"
-  $FIT -v pmin=0.02 -v pmax=2 -v sample=seed "$runs/reference_seeds/results.csv" > "$out/reference_seeds_fit.csv"
-fi
-# the same samples with the automatic time step (docs/reproduction.md, "Time step")
-if have "$runs/reference_seeds_dt/results.csv"; then
-  $STATS -v group= "$runs/reference_seeds_dt/results.csv" > "$out/reference_seeds_dt_stats.csv"
-  $FIT -v pmin=0.02 -v pmax=2 -v sample=seed "$runs/reference_seeds_dt/results.csv" > "$out/reference_seeds_dt_fit.csv"
-fi
-# and at the time-step fraction 0.2 (docs/performance.md, time to solution)
-if have "$runs/reference_seeds_f02/results.csv"; then
-  $STATS -v group= "$runs/reference_seeds_f02/results.csv" > "$out/reference_seeds_f02_stats.csv"
-  $FIT -v pmin=0.02 -v pmax=2 -v sample=seed "$runs/reference_seeds_f02/results.csv" > "$out/reference_seeds_f02_fit.csv"
-fi
+# the five N = 1000 samples: dt_max = 1e-8, the automatic time step, and at the
+# time-step fraction 0.2 (docs/reproduction.md, "Time step"; docs/performance.md)
+for s in reference_seeds reference_seeds_dt reference_seeds_f02; do
+  have "$runs/$s/results.csv" || continue
+  $STATS -v group= "$runs/$s/results.csv" > "$out/${s}_stats.csv"
+  $FIT -v pmin=0.02 -v pmax=2 -v sample=seed "$runs/$s/results.csv" > "$out/${s}_fit.csv"
+done
 if have "$runs/reference_4000/curve.csv"; then
   $FIT -v pmin=0.02 -v pmax=2 "$runs/reference_4000/curve.csv" > "$out/reference_4000_fit.csv"
 fi
