@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <string>
 
 #include "test_law_helpers.hpp"
 
@@ -217,40 +218,49 @@ TEST(LawHertz, AutomaticTimeStepResolvesACollisionFromFirstTouch) {
 // covering it), so its collision is resolved from the first step with no
 // useful dt_max — in the order a protocol steps: forces at dt = dt_max, then
 // the automatic dt before every step.  Gaps from 0.001 R to beyond the skin.
+// From a near touch to beyond the closing band, from a creeping approach to the impacts of the most
+// agitated aggregation of Table 1 (V0/V* = 40.8: V0 = 16.3 m/s, two grains meet at up to 2 V0), at the
+// kernel's default fraction 0.1 and at the Hertz recipes' 0.2.  Bounds scale with the integrator's
+// second-order error, fraction^2.
 TEST(LawHertz, AutomaticTimeStepSeesADryCollisionComing) {
   const double E = 7e10, nu = 0.3, Es = E / (2 * (1 - nu * nu)), skin = 0.2 * kR;
-  double worst_e = 0, worst_h = 0, worst_t = 0;
-  for (double gap : {0.001 * kR, 0.01 * kR, 0.04 * kR, 1.05 * skin}) {
-    for (double v : {0.01, 0.3, 3.0}) {
-      System s;
-      const Vec x0{0.4 * kL, 0.5 * kL, 0.5 * kL};
-      const double mass = 2500.0 * 4.0 / 3.0 * M_PI * kR * kR * kR, mstar = mass / 2, Rstar = kR / 2;
-      const double hmax = std::pow(15.0 / 16.0 * mstar * v * v / (Es * std::sqrt(Rstar)), 0.4);
-      const double tc = 2.868 * std::pow(mstar * mstar / (Rstar * Es * Es * v), 0.2);
-      test::setup(s, {kL, kL, kL},
-                  {{x0, kR, {0.5 * v, 0, 0}}, {x0 + Vec{2 * kR + gap, 0, 0}, kR, {-0.5 * v, 0, 0}}},
-                  {{"hertz", {{"E", E}, {"nu", nu}}}}, 2500.0, skin);
-      ASSERT_EQ(s.interaction_range(), 0.0);
-      s.time_step.dt = 0.0;
-      s.time_step.fraction = 0.1;
-      s.time_step.dt_max = 1.0;  // no bound at all
-      s.dt = s.time_step.dt_max;
-      s.compute_forces();
-      EXPECT_EQ(s.counts().in_range, gap < 0.25 * skin ? 1u : 0u) << "gap " << gap / kR << " R";
-      auto integ = test::make_verlet();
-      const Collision col = collide(s, *integ, 0.0);
-      ASSERT_TRUE(col.separated) << "gap " << gap / kR << " R, v = " << v;
-      EXPECT_LE(std::abs(col.e - 1.0), 2e-3) << "gap " << gap / kR << " R, v = " << v;
-      EXPECT_LE(rel(col.h_max, hmax), 5e-3) << "gap " << gap / kR << " R, v = " << v;
-      EXPECT_LE(rel(col.t_contact, tc), 0.01) << "gap " << gap / kR << " R, v = " << v;
-      worst_e = std::max(worst_e, std::abs(col.e - 1));
-      worst_h = std::max(worst_h, rel(col.h_max, hmax));
-      worst_t = std::max(worst_t, rel(col.t_contact, tc));
+  for (double fraction : {0.1, 0.2}) {
+    const double scale = (fraction / 0.1) * (fraction / 0.1);
+    double worst_e = 0, worst_h = 0, worst_t = 0;
+    for (double gap : {0.001 * kR, 0.01 * kR, 0.04 * kR, 1.05 * skin}) {
+      for (double v : {0.01, 0.3, 3.0, 33.0}) {
+        System s;
+        const Vec x0{0.4 * kL, 0.5 * kL, 0.5 * kL};
+        const double mass = 2500.0 * 4.0 / 3.0 * M_PI * kR * kR * kR, mstar = mass / 2, Rstar = kR / 2;
+        const double hmax = std::pow(15.0 / 16.0 * mstar * v * v / (Es * std::sqrt(Rstar)), 0.4);
+        const double tc = 2.868 * std::pow(mstar * mstar / (Rstar * Es * Es * v), 0.2);
+        test::setup(s, {kL, kL, kL},
+                    {{x0, kR, {0.5 * v, 0, 0}}, {x0 + Vec{2 * kR + gap, 0, 0}, kR, {-0.5 * v, 0, 0}}},
+                    {{"hertz", {{"E", E}, {"nu", nu}}}}, 2500.0, skin);
+        ASSERT_EQ(s.interaction_range(), 0.0);
+        s.time_step.dt = 0.0;
+        s.time_step.fraction = fraction;
+        s.time_step.dt_max = 1.0;  // no bound at all
+        s.dt = s.time_step.dt_max;
+        s.compute_forces();
+        const auto where = [&] { return "gap " + std::to_string(gap / kR) + " R, v = " + std::to_string(v) +
+                                        " m/s, fraction " + std::to_string(fraction); };
+        EXPECT_EQ(s.counts().in_range, gap < 0.25 * skin ? 1u : 0u) << where();
+        auto integ = test::make_verlet();
+        const Collision col = collide(s, *integ, 0.0);
+        ASSERT_TRUE(col.separated) << where();
+        EXPECT_LE(std::abs(col.e - 1.0), 2e-3 * scale) << where();
+        EXPECT_LE(rel(col.h_max, hmax), 5e-3 * scale) << where();
+        EXPECT_LE(rel(col.t_contact, tc), 0.01 * scale) << where();
+        worst_e = std::max(worst_e, std::abs(col.e - 1));
+        worst_h = std::max(worst_h, rel(col.h_max, hmax));
+        worst_t = std::max(worst_t, rel(col.t_contact, tc));
+      }
     }
+    std::printf("[hertz] dry collisions from gaps 0.001 R .. 1.05 skin at 0.01-33 m/s, automatic dt at fraction %.1f, "
+                "dt_max = 1 s: worst |e - 1| = %.2e, h_max error %.2e, t_c error %.2e\n",
+                fraction, worst_e, worst_h, worst_t);
   }
-  std::printf("[hertz] dry collisions from gaps 0.001 R .. 1.05 skin at 0.01-3 m/s, automatic dt, dt_max = 1 s: "
-              "worst |e - 1| = %.2e, h_max error %.2e, t_c error %.2e\n",
-              worst_e, worst_h, worst_t);
 }
 
 }  // namespace

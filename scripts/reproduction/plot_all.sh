@@ -106,9 +106,10 @@ for spec in "table1_phi0:fig4_phi0:Fig. 4, effect of phi0" "table1_V0:fig5_V0:Fi
     suffix=""; tag=""
     [ -n "$prefix" ] && { suffix=_N300; tag=" (N = 300)"; }
     extra=()
-    # N = 300: the reference value of V0/V* and V_m/a^3 is the phi0 = 0.3 run
-    ref="$runs/n300_table1_phi0/phi0=0.3,seed=1"
-    if [ -n "$prefix" ] && grep -q "finished:" "$ref/log.txt" 2>/dev/null; then
+    # the reference value of V0/V* and V_m/a^3 is the phi0 = 0.3 run of the same N
+    # (same recipe and seed: the sweep files leave it out)
+    ref="$runs/${prefix}table1_phi0/phi0=0.3,seed=1"
+    if grep -q "finished:" "$ref/log.txt" 2>/dev/null; then
       [ "$name" = table1_V0 ] && extra=("V0_over_V_star=0.2041::$ref")
       [ "$name" = table1_Vm ] && extra=("Vm_over_a3=0.001::$ref")
     fi
