@@ -2,7 +2,7 @@
 // realistic pairs: the dense packing of N = 4000 (bench/data), run 200 steps
 // with the composition so that the history columns are formed, then every pair
 // of the store within reach is gathered into ContactBatch arrays exactly as the
-// kernel does (core/src/system.cpp, evaluate_chunk), in batches of 128.  One
+// kernel does (core/src/pair_pipeline.cpp, evaluate_chunk), in batches of 128.  One
 // iteration calls compute() on every batch; the counter "time/pair" is the
 // time per pair of the batch (contacts and distant menisci alike).
 //

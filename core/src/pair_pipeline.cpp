@@ -1,0 +1,563 @@
+// The pair pipeline: reach test, batch, laws, pair results (pair_pipeline.hpp).
+#include "pair_pipeline.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#if defined(__AVX512F__) && defined(__AVX512VL__) && defined(__AVX512DQ__) && defined(__AVX512BW__)
+#include <immintrin.h>
+#define WETDEM_AVX512 1
+#if defined(__GNUC__) && !defined(__clang__) && __GNUC__ < 13
+// GCC 12 warns about _mm512_undefined_pd() inside its own intrinsics (PR 105593).
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
+#endif
+
+namespace wetdem::pipeline {
+
+// Each phase of the force loop is a function of its own (kept out of line, so
+// that a profile shows where the time goes and the compiler keeps each loop
+// small).
+#if defined(__GNUC__)
+#define WETDEM_PHASE __attribute__((noinline))
+#else
+#define WETDEM_PHASE
+#endif
+
+namespace {
+
+/// 1a. Branch vector and reach test of every pair of the chunk.
+[[maybe_unused]] WETDEM_PHASE void reach_test(const Kernel& K, ChunkScratch& s, std::size_t p0, std::size_t m) {
+  const double L0 = K.L0, L1 = K.L1, L2 = K.L2, range = K.range;
+  const double* __restrict sx = K.sx;
+  const double* __restrict sy = K.sy;
+  const double* __restrict sz = K.sz;
+  const double* __restrict rad = K.rad;
+  const std::uint32_t* __restrict ci = K.ci + p0;
+  const std::uint32_t* __restrict cj = K.cj + p0;
+  const std::int8_t* __restrict shx = K.shx + p0;
+  const std::int8_t* __restrict shy = K.shy + p0;
+  const std::int8_t* __restrict shz = K.shz + p0;
+  double* __restrict qdx = s.qdx;
+  double* __restrict qdy = s.qdy;
+  double* __restrict qdz = s.qdz;
+  double* __restrict qr2 = s.qr2;
+  double* __restrict qRa = s.qRa;
+  double* __restrict qRb = s.qRb;
+  std::uint64_t* __restrict qin = s.qin;
+#pragma omp simd
+  for (std::size_t q = 0; q < m; ++q) {
+    const std::uint32_t a = ci[q], b = cj[q];
+    const double dx = L0 * (sx[b] + shx[q] - sx[a]);
+    const double dy = L1 * (sy[b] + shy[q] - sy[a]);
+    const double dz = L2 * (sz[b] + shz[q] - sz[a]);
+    const double r2 = dx * dx + dy * dy + dz * dz;
+    const double Ra = rad[a], Rb = rad[b];
+    const double reach = Ra + Rb + range;
+    qdx[q] = dx;
+    qdy[q] = dy;
+    qdz[q] = dz;
+    qr2[q] = r2;
+    qRa[q] = Ra;
+    qRb[q] = Rb;
+    qin[q] = r2 < reach * reach;
+  }
+}
+
+/// A pair that has left the reach of every law loses its history and results.
+void drop_pair(const Kernel& K, std::size_t p) {
+  for (std::size_t c = 0; c < K.ncol; ++c) K.hist[c][p] = 0.0;
+  K.Cfx[p] = K.Cfy[p] = K.Cfz[p] = K.Cfn[p] = 0.0;
+  K.Ctix[p] = K.Ctiy[p] = K.Ctiz[p] = K.Ctjx[p] = K.Ctjy[p] = K.Ctjz[p] = 0.0;
+  K.state[p] = 0;
+}
+
+/// 1b. The pairs within reach, in pair order, into the batch arrays (pair, i,
+/// j, branch vector in nx/ny/nz, r² in r, radii); returns their number
+/// (pad_batch() then sets the padding up to a multiple of 16 to pair p0).
+/// Portable version: the reach test (1a) as a simd loop, then a branch-free
+/// scalar compaction (every pair is written, the count advances only for
+/// those within reach).
+[[maybe_unused]] WETDEM_PHASE std::size_t compact(const Kernel& K, ChunkScratch& s, std::size_t p0, std::size_t m) {
+  const std::uint32_t* __restrict ci = K.ci + p0;
+  const std::uint32_t* __restrict cj = K.cj + p0;
+  const std::uint8_t* __restrict state = K.state + p0;
+  std::size_t n = 0;
+  for (std::size_t q = 0; q < m; ++q) {
+    s.pair[n] = static_cast<std::uint32_t>(p0 + q);
+    s.i[n] = ci[q];
+    s.j[n] = cj[q];
+    s.nx[n] = s.qdx[q];
+    s.ny[n] = s.qdy[q];
+    s.nz[n] = s.qdz[q];
+    s.r[n] = s.qr2[q];
+    s.Ra[n] = s.qRa[q];
+    s.Rb[n] = s.qRb[q];
+    n += s.qin[q];
+    if ((s.qin[q] ^ 1u) & state[q] & kInRange) drop_pair(K, p0 + q);
+  }
+  return n;
+}
+
+#if WETDEM_AVX512
+/// 1a + 1b with AVX-512, 8 pairs at a time: the grains' positions and radii
+/// loaded one by one (cheaper than a hardware gather on AMD Zen), the reach
+/// test, and each batch array compressed in a register and stored whole (the
+/// spare entries take the overhang).  Same arithmetic as reach_test().
+WETDEM_PHASE std::size_t reach_compact_avx512(const Kernel& K, ChunkScratch& s, std::size_t p0, std::size_t m) {
+  const double* __restrict sx = K.sx;
+  const double* __restrict sy = K.sy;
+  const double* __restrict sz = K.sz;
+  const double* __restrict rad = K.rad;
+  const std::uint32_t* __restrict ci = K.ci + p0;
+  const std::uint32_t* __restrict cj = K.cj + p0;
+  const std::int8_t* __restrict shx = K.shx + p0;
+  const std::int8_t* __restrict shy = K.shy + p0;
+  const std::int8_t* __restrict shz = K.shz + p0;
+  const std::uint8_t* __restrict state = K.state + p0;
+  const __m512d L0 = _mm512_set1_pd(K.L0), L1 = _mm512_set1_pd(K.L1), L2 = _mm512_set1_pd(K.L2);
+  const __m512d range = _mm512_set1_pd(K.range);
+  const __m256i lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+  std::size_t n = 0;
+  for (std::size_t q = 0; q < m; q += 8) {
+    const unsigned left = static_cast<unsigned>(m - q);
+    const __mmask8 valid = static_cast<__mmask8>(left >= 8 ? 0xffu : (1u << left) - 1u);
+    std::uint32_t a[8], b[8];
+    for (unsigned l = 0; l < 8; ++l) {  // past the end of the store: pair q (its data unused)
+      const std::size_t ql = q + (l < left ? l : 0);
+      a[l] = ci[ql];
+      b[l] = cj[ql];
+    }
+#define WETDEM_G(arr, ix) \
+  _mm512_set_pd(arr[ix[7]], arr[ix[6]], arr[ix[5]], arr[ix[4]], arr[ix[3]], arr[ix[2]], arr[ix[1]], arr[ix[0]])
+    const __m512d sxa = WETDEM_G(sx, a), sxb = WETDEM_G(sx, b);
+    const __m512d sya = WETDEM_G(sy, a), syb = WETDEM_G(sy, b);
+    const __m512d sza = WETDEM_G(sz, a), szb = WETDEM_G(sz, b);
+    const __m512d Ra = WETDEM_G(rad, a), Rb = WETDEM_G(rad, b);
+#undef WETDEM_G
+    const __m512d hx = _mm512_cvtepi64_pd(_mm512_maskz_cvtepi8_epi64(valid, _mm_maskz_loadu_epi8(valid, shx + q)));
+    const __m512d hy = _mm512_cvtepi64_pd(_mm512_maskz_cvtepi8_epi64(valid, _mm_maskz_loadu_epi8(valid, shy + q)));
+    const __m512d hz = _mm512_cvtepi64_pd(_mm512_maskz_cvtepi8_epi64(valid, _mm_maskz_loadu_epi8(valid, shz + q)));
+    // The expressions of reach_test, with the vector operators (so that the
+    // compiler contracts them into FMAs exactly as it does the scalar code).
+    const __m512d dx = L0 * (sxb + hx - sxa);
+    const __m512d dy = L1 * (syb + hy - sya);
+    const __m512d dz = L2 * (szb + hz - sza);
+    const __m512d r2 = dx * dx + dy * dy + dz * dz;
+    const __m512d reach = Ra + Rb + range;
+    const __mmask8 k = _mm512_mask_cmp_pd_mask(valid, r2, reach * reach, _CMP_LT_OQ);
+    // left the reach: dropped (rare)
+    const __mmask8 was = _mm512_mask_test_epi64_mask(
+        valid, _mm512_maskz_cvtepu8_epi64(valid, _mm_maskz_loadu_epi8(valid, state + q)), _mm512_set1_epi64(kInRange));
+    if (__mmask8 drop = was & static_cast<__mmask8>(~k))
+      for (unsigned l = 0; l < 8; ++l)
+        if (drop & (1u << l)) drop_pair(K, p0 + q + l);
+    const __m256i pq = _mm256_add_epi32(lane, _mm256_set1_epi32(static_cast<int>(p0 + q)));
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(s.pair + n), _mm256_maskz_compress_epi32(k, pq));
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(s.i + n),
+                        _mm256_maskz_compress_epi32(k, _mm256_loadu_si256(reinterpret_cast<const __m256i*>(a))));
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(s.j + n),
+                        _mm256_maskz_compress_epi32(k, _mm256_loadu_si256(reinterpret_cast<const __m256i*>(b))));
+    _mm512_storeu_pd(s.nx + n, _mm512_maskz_compress_pd(k, dx));
+    _mm512_storeu_pd(s.ny + n, _mm512_maskz_compress_pd(k, dy));
+    _mm512_storeu_pd(s.nz + n, _mm512_maskz_compress_pd(k, dz));
+    _mm512_storeu_pd(s.r + n, _mm512_maskz_compress_pd(k, r2));
+    _mm512_storeu_pd(s.Ra + n, _mm512_maskz_compress_pd(k, Ra));
+    _mm512_storeu_pd(s.Rb + n, _mm512_maskz_compress_pd(k, Rb));
+    n += static_cast<std::size_t>(__builtin_popcount(k));
+  }
+  return n;
+}
+#endif
+
+/// The padding of the batch up to a multiple of 16: pair p0, grain 0.
+void pad_batch(ChunkScratch& s, std::size_t p0, std::size_t n) {
+  const std::size_t n16 = std::min((n + 15) & ~std::size_t(15), kChunk);
+  for (std::size_t k = n; k < n16; ++k) {
+    s.pair[k] = static_cast<std::uint32_t>(p0);
+    s.i[k] = s.j[k] = 0;
+    s.nx[k] = s.ny[k] = s.nz[k] = s.r[k] = s.Ra[k] = s.Rb[k] = 1.0;
+  }
+}
+
+/// 2. Geometry and kinematics of the batch; accumulators zeroed.
+[[maybe_unused]] WETDEM_PHASE void geometry(const Kernel& K, ChunkScratch& s, std::size_t n) {
+  const double e0 = K.e0, e1 = K.e1, e2 = K.e2;
+  const double* __restrict mass = K.mass;
+  const double* __restrict vx = K.vx;
+  const double* __restrict vy = K.vy;
+  const double* __restrict vz = K.vz;
+  const double* __restrict wx = K.wx;
+  const double* __restrict wy = K.wy;
+  const double* __restrict wz = K.wz;
+  const std::uint32_t* __restrict bi = s.i;
+  const std::uint32_t* __restrict bj = s.j;
+  const double* __restrict bRa = s.Ra;
+  const double* __restrict bRb = s.Rb;
+  double* __restrict bnx = s.nx;
+  double* __restrict bny = s.ny;
+  double* __restrict bnz = s.nz;
+  double* __restrict br = s.r;
+  double* __restrict bh = s.h;
+  double* __restrict bRstar = s.Rstar;
+  double* __restrict bmstar = s.mstar;
+  double* __restrict binvm = s.inv_mstar;
+  double* __restrict bli = s.li;
+  double* __restrict blj = s.lj;
+  double* __restrict brmin = s.rmin;
+  double* __restrict bdvx = s.dvx;
+  double* __restrict bdvy = s.dvy;
+  double* __restrict bdvz = s.dvz;
+  double* __restrict bhdot = s.hdot;
+  double* __restrict bvcx = s.vcx;
+  double* __restrict bvcy = s.vcy;
+  double* __restrict bvcz = s.vcz;
+  double* __restrict bwrx = s.wrx;
+  double* __restrict bwry = s.wry;
+  double* __restrict bwrz = s.wrz;
+  double* __restrict bwmx = s.wmx;
+  double* __restrict bwmy = s.wmy;
+  double* __restrict bwmz = s.wmz;
+  double* __restrict bfe = s.fn_elastic;
+  double* __restrict bkn = s.kn;
+  double* __restrict bks = s.k_step;
+  double* __restrict bfn = s.fn;
+  double* __restrict bftx = s.ftx;
+  double* __restrict bfty = s.fty;
+  double* __restrict bftz = s.ftz;
+  double* __restrict bmx = s.mx;
+  double* __restrict bmy = s.my;
+  double* __restrict bmz = s.mz;
+  std::uint64_t* __restrict bflags = s.flags;
+#pragma omp simd
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::uint32_t a = bi[k], b = bj[k];
+    const double dx = bnx[k], dy = bny[k], dz = bnz[k];  // branch vector, normalised here
+    const double r = std::sqrt(br[k]);                    // from r²
+    const double inv = 1.0 / r;
+    const double nx = dx * inv, ny = dy * inv, nz = dz * inv;
+    const double Ra = bRa[k], Rb = bRb[k];
+    const double h = Ra + Rb - r;
+    const double la = Ra - 0.5 * h, lb = Rb - 0.5 * h;
+    const double dvx = vx[b] - vx[a] + e0 * dx;
+    const double dvy = vy[b] - vy[a] + e1 * dy;
+    const double dvz = vz[b] - vz[a] + e2 * dz;
+    const double wax = wx[a], way = wy[a], waz = wz[a], wbx = wx[b], wby = wy[b], wbz = wz[b];
+    // lever-weighted spin la w_a + lb w_b, crossed with n
+    const double qx = la * wax + lb * wbx, qy = la * way + lb * wby, qz = la * waz + lb * wbz;
+    bnx[k] = nx;
+    bny[k] = ny;
+    bnz[k] = nz;
+    br[k] = r;
+    bh[k] = h;
+    bRstar[k] = Ra * Rb / (Ra + Rb);
+    const double ma = mass[a], mb = mass[b];
+    bmstar[k] = ma * mb / (ma + mb);
+    binvm[k] = (ma + mb) / (ma * mb);
+    bli[k] = la;
+    blj[k] = lb;
+    brmin[k] = Ra < Rb ? Ra : Rb;
+    bdvx[k] = dvx;
+    bdvy[k] = dvy;
+    bdvz[k] = dvz;
+    bhdot[k] = -(dvx * nx + dvy * ny + dvz * nz);
+    bvcx[k] = dvx - (qy * nz - qz * ny);
+    bvcy[k] = dvy - (qz * nx - qx * nz);
+    bvcz[k] = dvz - (qx * ny - qy * nx);
+    bwrx[k] = wax - wbx;
+    bwry[k] = way - wby;
+    bwrz[k] = waz - wbz;
+    bwmx[k] = 0.5 * (wax + wbx);
+    bwmy[k] = 0.5 * (way + wby);
+    bwmz[k] = 0.5 * (waz + wbz);
+    bfe[k] = 0.0;
+    bkn[k] = 0.0;
+    bks[k] = 0.0;
+    bfn[k] = 0.0;
+    bftx[k] = 0.0;
+    bfty[k] = 0.0;
+    bftz[k] = 0.0;
+    bmx[k] = 0.0;
+    bmy[k] = 0.0;
+    bmz[k] = 0.0;
+    bflags[k] = kInRange | (h > 0.0 ? kTouching : 0);
+  }
+}
+
+#if WETDEM_AVX512
+/// 2 with AVX-512, 8 pairs at a time, the grains' data loaded one by one;
+/// the expressions of geometry(), with the vector operators.
+WETDEM_PHASE void geometry_avx512(const Kernel& K, ChunkScratch& s, std::size_t n) {
+  const double* __restrict mass = K.mass;
+  const double* __restrict vx = K.vx;
+  const double* __restrict vy = K.vy;
+  const double* __restrict vz = K.vz;
+  const double* __restrict wx = K.wx;
+  const double* __restrict wy = K.wy;
+  const double* __restrict wz = K.wz;
+  const __m512d e0 = _mm512_set1_pd(K.e0), e1 = _mm512_set1_pd(K.e1), e2 = _mm512_set1_pd(K.e2);
+  const __m512d one = _mm512_set1_pd(1.0), half = _mm512_set1_pd(0.5), zero = _mm512_setzero_pd();
+  const __m512i inrange = _mm512_set1_epi64(kInRange), inrange_touching = _mm512_set1_epi64(kInRange | kTouching);
+  for (std::size_t k = 0; k < n; k += 8) {
+    const std::uint32_t* a = s.i + k;
+    const std::uint32_t* b = s.j + k;
+#define WETDEM_G(arr, ix) \
+  _mm512_set_pd(arr[ix[7]], arr[ix[6]], arr[ix[5]], arr[ix[4]], arr[ix[3]], arr[ix[2]], arr[ix[1]], arr[ix[0]])
+    const __m512d vxa = WETDEM_G(vx, a), vya = WETDEM_G(vy, a), vza = WETDEM_G(vz, a);
+    const __m512d vxb = WETDEM_G(vx, b), vyb = WETDEM_G(vy, b), vzb = WETDEM_G(vz, b);
+    const __m512d wax = WETDEM_G(wx, a), way = WETDEM_G(wy, a), waz = WETDEM_G(wz, a);
+    const __m512d wbx = WETDEM_G(wx, b), wby = WETDEM_G(wy, b), wbz = WETDEM_G(wz, b);
+    const __m512d ma = WETDEM_G(mass, a), mb = WETDEM_G(mass, b);
+#undef WETDEM_G
+    const __m512d dx = _mm512_load_pd(s.nx + k), dy = _mm512_load_pd(s.ny + k), dz = _mm512_load_pd(s.nz + k);
+    const __m512d r = _mm512_sqrt_pd(_mm512_load_pd(s.r + k));
+    const __m512d inv = one / r;
+    const __m512d nx = dx * inv, ny = dy * inv, nz = dz * inv;
+    const __m512d Ra = _mm512_load_pd(s.Ra + k), Rb = _mm512_load_pd(s.Rb + k);
+    const __m512d h = Ra + Rb - r;
+    const __m512d la = Ra - half * h, lb = Rb - half * h;
+    const __m512d dvx = vxb - vxa + e0 * dx;
+    const __m512d dvy = vyb - vya + e1 * dy;
+    const __m512d dvz = vzb - vza + e2 * dz;
+    const __m512d qx = la * wax + lb * wbx, qy = la * way + lb * wby, qz = la * waz + lb * wbz;
+    _mm512_store_pd(s.nx + k, nx);
+    _mm512_store_pd(s.ny + k, ny);
+    _mm512_store_pd(s.nz + k, nz);
+    _mm512_store_pd(s.r + k, r);
+    _mm512_store_pd(s.h + k, h);
+    _mm512_store_pd(s.Rstar + k, Ra * Rb / (Ra + Rb));
+    _mm512_store_pd(s.mstar + k, ma * mb / (ma + mb));
+    _mm512_store_pd(s.inv_mstar + k, (ma + mb) / (ma * mb));
+    _mm512_store_pd(s.li + k, la);
+    _mm512_store_pd(s.lj + k, lb);
+    _mm512_store_pd(s.rmin + k, _mm512_min_pd(Ra, Rb));  // Ra < Rb ? Ra : Rb
+    _mm512_store_pd(s.dvx + k, dvx);
+    _mm512_store_pd(s.dvy + k, dvy);
+    _mm512_store_pd(s.dvz + k, dvz);
+    _mm512_store_pd(s.hdot + k, -(dvx * nx + dvy * ny + dvz * nz));
+    _mm512_store_pd(s.vcx + k, dvx - (qy * nz - qz * ny));
+    _mm512_store_pd(s.vcy + k, dvy - (qz * nx - qx * nz));
+    _mm512_store_pd(s.vcz + k, dvz - (qx * ny - qy * nx));
+    _mm512_store_pd(s.wrx + k, wax - wbx);
+    _mm512_store_pd(s.wry + k, way - wby);
+    _mm512_store_pd(s.wrz + k, waz - wbz);
+    _mm512_store_pd(s.wmx + k, half * (wax + wbx));
+    _mm512_store_pd(s.wmy + k, half * (way + wby));
+    _mm512_store_pd(s.wmz + k, half * (waz + wbz));
+    for (double* z : {s.fn_elastic, s.kn, s.k_step, s.fn, s.ftx, s.fty, s.ftz, s.mx, s.my, s.mz}) _mm512_store_pd(z + k, zero);
+    const __mmask8 touch = _mm512_cmp_pd_mask(h, zero, _CMP_GT_OQ);
+    _mm512_store_si512(s.flags + k, _mm512_mask_blend_epi64(touch, inrange, inrange_touching));
+  }
+}
+#endif
+
+/// 3a. The laws' history columns of the batch, from the store.
+WETDEM_PHASE void load_history(const Kernel& K, ChunkScratch& s, std::size_t n) {
+  const std::uint32_t* __restrict bpair = s.pair;
+  for (std::size_t c = 0; c < K.ncol; ++c) {
+    const double* __restrict H = K.hist[c];
+    double* __restrict hb = s.hist[c].v;
+#pragma omp simd
+    for (std::size_t k = 0; k < n; ++k) hb[k] = H[bpair[k]];
+  }
+}
+
+/// 3c. ... and back.
+WETDEM_PHASE void save_history(const Kernel& K, const ChunkScratch& s, std::size_t n) {
+  const std::uint32_t* __restrict bpair = s.pair;
+  for (std::size_t c = 0; c < K.ncol; ++c) {
+    double* __restrict H = K.hist[c];
+    const double* __restrict hb = s.hist[c].v;
+    for (std::size_t k = 0; k < n; ++k) H[bpair[k]] = hb[k];
+  }
+}
+
+/// Statistics of one chunk.
+struct ChunkStats {
+  std::size_t touching = 0, distant = 0, sliding = 0;
+  double kmax = 0.0;
+};
+
+/// 4a. Pair forces and torques, branch vectors, overlaps; counts.
+WETDEM_PHASE ChunkStats pair_results(ChunkScratch& s, std::size_t n) {
+  const double* __restrict bnx = s.nx;
+  const double* __restrict bny = s.ny;
+  const double* __restrict bnz = s.nz;
+  const double* __restrict br = s.r;
+  const double* __restrict bh = s.h;
+  const double* __restrict bli = s.li;
+  const double* __restrict blj = s.lj;
+  const double* __restrict brmin = s.rmin;
+  const double* __restrict bkn = s.kn;
+  const double* __restrict bks = s.k_step;
+  const double* __restrict binvm = s.inv_mstar;
+  const double* __restrict bfn = s.fn;
+  const double* __restrict bftx = s.ftx;
+  const double* __restrict bfty = s.fty;
+  const double* __restrict bftz = s.ftz;
+  const double* __restrict bmx = s.mx;
+  const double* __restrict bmy = s.my;
+  const double* __restrict bmz = s.mz;
+  const std::uint64_t* __restrict bflags = s.flags;
+  double* __restrict Fx = s.Fx;
+  double* __restrict Fy = s.Fy;
+  double* __restrict Fz = s.Fz;
+  double* __restrict tix = s.tix;
+  double* __restrict tiy = s.tiy;
+  double* __restrict tiz = s.tiz;
+  double* __restrict tjx = s.tjx;
+  double* __restrict tjy = s.tjy;
+  double* __restrict tjz = s.tjz;
+  double* __restrict bx = s.bx;
+  double* __restrict by = s.by;
+  double* __restrict bz = s.bz;
+  double* __restrict ov = s.ov;
+  std::size_t touching = 0, distant = 0, sliding = 0;
+  double kmax = 0.0;
+#pragma omp simd reduction(+ : touching, distant, sliding) reduction(max : kmax)
+  for (std::size_t k = 0; k < n; ++k) {
+    const double nx = bnx[k], ny = bny[k], nz = bnz[k];
+    const double ftx = bftx[k], fty = bfty[k], ftz = bftz[k];
+    const double fn = bfn[k];
+    Fx[k] = fn * nx + ftx;
+    Fy[k] = fn * ny + fty;
+    Fz[k] = fn * nz + ftz;
+    // c = n × ft; torque on i: (l_i n) × (−F) = −l_i c; on j: (−l_j n) × F = −l_j c.
+    const double cx = ny * ftz - nz * fty, cy = nz * ftx - nx * ftz, cz = nx * fty - ny * ftx;
+    tix[k] = -bli[k] * cx + bmx[k];
+    tiy[k] = -bli[k] * cy + bmy[k];
+    tiz[k] = -bli[k] * cz + bmz[k];
+    tjx[k] = -blj[k] * cx - bmx[k];
+    tjy[k] = -blj[k] * cy - bmy[k];
+    tjz[k] = -blj[k] * cz - bmz[k];
+    const double r = br[k];
+    bx[k] = r * nx;
+    by[k] = r * ny;
+    bz[k] = r * nz;
+    const std::uint64_t f = bflags[k];
+    const bool touch = (f & kTouching) != 0;
+    touching += touch;
+    distant += !touch & ((f & kDistant) != 0);
+    sliding += (f & kSliding) != 0;
+    const double kt = touch ? bkn[k] : 0.0, ks = bks[k];
+    const double km = (ks > kt ? ks : kt) * binvm[k];
+    kmax = km > kmax ? km : kmax;
+    ov[k] = touch ? bh[k] / brmin[k] : 0.0;
+  }
+  return {touching, distant, sliding, kmax};
+}
+
+/// 4b. Results into the store (by pair), virial and largest overlap, in pair
+/// order.
+WETDEM_PHASE void store_results(const Kernel& K, const ChunkScratch& s, std::size_t n, Sym3& virial, double& omax,
+                                std::uint32_t& opair) {
+  double* __restrict Cfx = K.Cfx;
+  double* __restrict Cfy = K.Cfy;
+  double* __restrict Cfz = K.Cfz;
+  double* __restrict Cfn = K.Cfn;
+  double* __restrict Ctix = K.Ctix;
+  double* __restrict Ctiy = K.Ctiy;
+  double* __restrict Ctiz = K.Ctiz;
+  double* __restrict Ctjx = K.Ctjx;
+  double* __restrict Ctjy = K.Ctjy;
+  double* __restrict Ctjz = K.Ctjz;
+  std::uint8_t* __restrict state = K.state;
+  const std::uint32_t* __restrict bpair = s.pair;
+  const double* __restrict Fx = s.Fx;
+  const double* __restrict Fy = s.Fy;
+  const double* __restrict Fz = s.Fz;
+  const double* __restrict tix = s.tix;
+  const double* __restrict tiy = s.tiy;
+  const double* __restrict tiz = s.tiz;
+  const double* __restrict tjx = s.tjx;
+  const double* __restrict tjy = s.tjy;
+  const double* __restrict tjz = s.tjz;
+  const double* __restrict bx = s.bx;
+  const double* __restrict by = s.by;
+  const double* __restrict bz = s.bz;
+  const double* __restrict ov = s.ov;
+  const double* __restrict bfn = s.fn;
+  const std::uint64_t* __restrict bflags = s.flags;
+  double v0 = 0, v1 = 0, v2 = 0, v3 = 0, v4 = 0, v5 = 0, om = 0.0;
+  std::uint32_t op = 0;
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::uint32_t p = bpair[k];
+    Cfx[p] = Fx[k];
+    Cfy[p] = Fy[k];
+    Cfz[p] = Fz[k];
+    Cfn[p] = bfn[k];
+    Ctix[p] = tix[k];
+    Ctiy[p] = tiy[k];
+    Ctiz[p] = tiz[k];
+    Ctjx[p] = tjx[k];
+    Ctjy[p] = tjy[k];
+    Ctjz[p] = tjz[k];
+    state[p] = static_cast<std::uint8_t>(bflags[k]);
+    v0 += Fx[k] * bx[k];
+    v1 += Fy[k] * by[k];
+    v2 += Fz[k] * bz[k];
+    v3 += 0.5 * (Fy[k] * bz[k] + Fz[k] * by[k]);  // symmetric part: F ⊗ r is symmetric only at equilibrium
+    v4 += 0.5 * (Fx[k] * bz[k] + Fz[k] * bx[k]);
+    v5 += 0.5 * (Fx[k] * by[k] + Fy[k] * bx[k]);
+    if (ov[k] > om) {
+      om = ov[k];
+      op = p;
+    }
+  }
+  virial = {v0, v1, v2, v3, v4, v5};
+  omax = om;
+  opair = op;
+}
+
+}  // namespace
+
+/// One chunk: reach, batch, laws, results (see wetdem/system.hpp).
+void evaluate_chunk(const Kernel& K, const std::vector<LawSlot>& laws, ChunkScratch& cs, std::size_t chunk,
+                    detail::ChunkResult& out) {
+  const std::size_t p0 = chunk * kChunk;
+  const std::size_t m = std::min(kChunk, K.npairs - p0);
+  std::size_t n;
+#if WETDEM_AVX512
+  if (K.vector_path) {
+    n = reach_compact_avx512(K, cs, p0, m);
+  } else
+#endif
+  {
+    reach_test(K, cs, p0, m);
+    n = compact(K, cs, p0, m);
+  }
+  pad_batch(cs, p0, n);
+  // The geometry and the history are computed for whole vectors of pairs, up
+  // to n16, over the padding that pad_batch() set (never used).
+  const std::size_t n16 = std::min((n + 15) & ~std::size_t(15), kChunk);
+#if WETDEM_AVX512
+  if (K.vector_path)
+    geometry_avx512(K, cs, n16);
+  else
+#endif
+    geometry(K, cs, n16);
+  if (n > 0 && !laws.empty()) {
+    load_history(K, cs, n16);
+    cs.batch.n = n;
+    cs.batch.dt = K.dt;
+    for (std::size_t l = 0; l < laws.size(); ++l) {
+      cs.batch.hist = cs.law_hist[l].data();
+      laws[l].law->compute(cs.batch);
+    }
+    save_history(K, cs, n);
+  }
+  const ChunkStats st = pair_results(cs, n);
+  store_results(K, cs, n, out.virial, out.omax, out.opair);
+  out.counts = {st.touching, st.distant, st.sliding, n};
+  out.kmax = st.kmax;
+}
+
+bool vector_path_compiled() {
+#if WETDEM_AVX512
+  return true;
+#else
+  return false;
+#endif
+}
+
+}  // namespace wetdem::pipeline
