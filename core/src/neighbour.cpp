@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <sstream>
 
 #include "wetdem/system.hpp"
@@ -33,21 +34,32 @@ void check_finite_positions(const Particles& p) {
 bool NeighbourList::needs_rebuild(const Particles& p, const Cell& c) const {
   if (!valid || ref_sx.size() != p.size()) return true;
   const double Lx = c.L[0], Ly = c.L[1], Lz = c.L[2];
-  double d2max = 0.0;
-  bool bad = false;
   const std::size_t n = p.size();
+  const double* __restrict sx = p.sx.data();
+  const double* __restrict sy = p.sy.data();
+  const double* __restrict sz = p.sz.data();
+  const double* __restrict rx = ref_sx.data();
+  const double* __restrict ry = ref_sy.data();
+  const double* __restrict rz = ref_sz.data();
+  const double* __restrict rad = p.radius.data();
+  // One vectorised pass: the largest displacement since the rebuild, the
+  // largest radius, and whether any displacement is NaN (a max drops it).
+  double d2max = 0.0, rmax = 0.0;
+  std::uint64_t nan = 0;
+#pragma omp simd reduction(max : d2max, rmax) reduction(| : nan)
   for (std::size_t k = 0; k < n; ++k) {
-    const double dx = Lx * (p.sx[k] - ref_sx[k]);
-    const double dy = Ly * (p.sy[k] - ref_sy[k]);
-    const double dz = Lz * (p.sz[k] - ref_sz[k]);
+    const double dx = Lx * (sx[k] - rx[k]);
+    const double dy = Ly * (sy[k] - ry[k]);
+    const double dz = Lz * (sz[k] - rz[k]);
     const double d2 = dx * dx + dy * dy + dz * dz;
-    d2max = std::max(d2max, d2);
-    bad |= !(d2 == d2);  // NaN: std::max would drop it
+    d2max = d2 > d2max ? d2 : d2max;
+    rmax = rad[k] > rmax ? rad[k] : rmax;
+    nan |= !(d2 == d2);
   }
-  if (bad) return true;  // rebuild() reports the grain
+  if (nan) return true;  // rebuild() reports the grain
   double lambda = 1.0;
   for (int a = 0; a < 3; ++a) lambda = std::min(lambda, c.L[a] / ref_L[a]);
-  const double rc = 2.0 * max_radius(p) + range + skin;
+  const double rc = 2.0 * rmax + range + skin;
   // Written as !(... < skin) so that a NaN displacement asks for a rebuild,
   // which reports it (below) instead of binning garbage.
   return !(2.0 * std::sqrt(d2max) + (1.0 - lambda) * rc < skin);
