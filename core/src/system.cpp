@@ -7,6 +7,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "grain_kick.hpp"
 #include "pair_pipeline.hpp"
 
 #ifdef _OPENMP
@@ -119,15 +120,19 @@ void System::set_skin(double skin) {
   neighbours.valid = false;
 }
 
-void System::gather_forces() {
+template <bool Kick>
+void System::gather_forces(double tau) {
   // For grain g this adds, in increasing pair index, first the pairs where g
   // is j, then those where g is i: the order of the pairs in the store (sorted
   // by (i, j), so every pair (x, g) comes before every pair (g, y)), for any
   // number of threads.  Pairs out of reach hold exact zeros and are added
   // too: from +0, a sum of doubles never becomes −0, so adding +0 changes no
   // bit, and the loop needs no branch.  An orphaned worksharing loop: run by
-  // the team of compute_forces (or serially outside a parallel region).
+  // the team of compute_forces (or serially outside a parallel region).  With
+  // Kick, grain g is then kicked by tau (compute_forces_and_kick).
   Particles& P = particles;
+  const GrainArrays ga(P);
+  const double e0 = cell.rate(0), e1 = cell.rate(1), e2 = cell.rate(2);
   const ContactStore& C = contacts;
   const std::uint32_t* __restrict jstart = by_j_start_.data();
   const std::uint32_t* __restrict jpair = by_j_pair_.data();
@@ -174,6 +179,7 @@ void System::gather_forces() {
     Ptx[g] = tx;
     Pty[g] = ty;
     Ptz[g] = tz;
+    if constexpr (Kick) kick_grain(ga, g, tau, e0, e1, e2);
   }
 }
 
@@ -272,7 +278,11 @@ void System::rebuild_pair_indices() {
     for (std::size_t p = 0; p < m; ++p) by_j_pair_[fill[contacts.j[p]]++] = static_cast<std::uint32_t>(p);
 }
 
-void System::compute_forces() {
+void System::compute_forces() { evaluate(false, 0.0); }
+
+void System::compute_forces_and_kick(double tau) { evaluate(true, tau); }
+
+void System::evaluate(bool kick, double tau) {
   if (neighbours.range != list_range()) neighbours.valid = false;  // policy or skin changed
   if (neighbours.needs_rebuild(particles, cell)) {
     check_finite_positions(particles);  // before the sort bins them
@@ -321,7 +331,10 @@ void System::compute_forces() {
 #endif
 #pragma omp for schedule(static)
     for (long c = 0; c < nc; ++c) pipeline::evaluate_chunk(K, laws_, s, static_cast<std::size_t>(c), chunks_[c]);
-    gather_forces();
+    if (kick)
+      gather_forces<true>(tau);
+    else
+      gather_forces<false>(tau);
   }
 
   // Chunk results, combined in chunk order.

@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "grain_kick.hpp"
 #include "wetdem/integrator.hpp"
 #include "wetdem/module.hpp"
 #include "wetdem/system.hpp"
@@ -23,39 +24,6 @@ namespace {
 /// (each grain is updated by one thread with the same arithmetic: the result
 /// does not depend on the thread count).
 constexpr long kParallelGrains = 1024;
-
-/// The raw arrays of the grain loops, non-aliasing (so that they vectorise).
-struct GrainArrays {
-  double* __restrict vx; double* __restrict vy; double* __restrict vz;
-  double* __restrict wx; double* __restrict wy; double* __restrict wz;
-  double* __restrict sx; double* __restrict sy; double* __restrict sz;
-  const double* __restrict fx; const double* __restrict fy; const double* __restrict fz;
-  const double* __restrict tx; const double* __restrict ty; const double* __restrict tz;
-  const double* __restrict im; const double* __restrict ii;
-  explicit GrainArrays(Particles& P)
-      : vx(P.vx.data()), vy(P.vy.data()), vz(P.vz.data()), wx(P.wx.data()), wy(P.wy.data()), wz(P.wz.data()),
-        sx(P.sx.data()), sy(P.sy.data()), sz(P.sz.data()), fx(P.fx.data()), fy(P.fy.data()), fz(P.fz.data()),
-        tx(P.tx.data()), ty(P.ty.data()), tz(P.tz.data()), im(P.inv_mass.data()), ii(P.inv_inertia.data()) {}
-};
-
-/// Grain k: v' += tau (F/m − ε̇ ⊙ v'),  ω += tau T/I.
-inline void kick(const GrainArrays& g, long k, double tau, double e0, double e1, double e2) {
-  g.vx[k] += tau * (g.fx[k] * g.im[k] - e0 * g.vx[k]);
-  g.vy[k] += tau * (g.fy[k] * g.im[k] - e1 * g.vy[k]);
-  g.vz[k] += tau * (g.fz[k] * g.im[k] - e2 * g.vz[k]);
-  g.wx[k] += tau * g.tx[k] * g.ii[k];
-  g.wy[k] += tau * g.ty[k] * g.ii[k];
-  g.wz[k] += tau * g.tz[k] * g.ii[k];
-}
-
-/// The kick of every grain.
-void kick_grains(System& s, double tau) {
-  const GrainArrays g(s.particles);
-  const double e0 = s.cell.rate(0), e1 = s.cell.rate(1), e2 = s.cell.rate(2);
-  const long n = static_cast<long>(s.particles.size());
-#pragma omp parallel for simd schedule(static) num_threads(s.threads) if (s.threads > 1 && n >= kParallelGrains)
-  for (long k = 0; k < n; ++k) kick(g, k, tau, e0, e1, e2);
-}
 
 /// The first half kick and the drift in one pass over the grains:
 /// v' += half (F/m − ε̇ ⊙ v'),  ω += half T/I,  then s += dt v' ⊘ L_mid with
@@ -75,7 +43,7 @@ void kick_drift_grains(System& s, double half, double dt) {
   const long n = static_cast<long>(P.size());
 #pragma omp parallel for simd schedule(static) num_threads(s.threads) if (s.threads > 1 && n >= kParallelGrains)
   for (long k = 0; k < n; ++k) {
-    kick(g, k, half, e0, e1, e2);
+    kick_grain(g, k, half, e0, e1, e2);
     g.sx[k] += inv[0] * g.vx[k];
     g.sy[k] += inv[1] * g.vy[k];
     g.sz[k] += inv[2] * g.vz[k];
@@ -91,8 +59,7 @@ class VelocityVerlet final : public Integrator {
     kick_cell(s, half);
     kick_drift_grains(s, half, s.dt);
     drift_cell(s, s.dt);
-    s.compute_forces();
-    kick_grains(s, half);
+    s.compute_forces_and_kick(half);  // forces, then the second half kick of the grains
     kick_cell(s, half);
     s.time += s.dt;
     ++s.step;

@@ -138,6 +138,12 @@ class System {
   /// integrator calls it once per step; forces_valid says whether the stored
   /// forces belong to the current state (false after a set-up change).
   void compute_forces();
+  /// compute_forces() followed by the half kick of velocity Verlet of every
+  /// grain, v' += tau (F/m − ε̇ ⊙ v'), ω += tau T/I with the cell's current
+  /// rates ε̇, each grain kicked as soon as its force is summed: one pass over
+  /// the grains and one thread team instead of two, the same bits as
+  /// compute_forces() and then the kick.
+  void compute_forces_and_kick(double tau);
   bool forces_valid = false;
   /// Forces a neighbour rebuild at the next force evaluation.
   void invalidate_neighbours() { neighbours.valid = false; }
@@ -179,7 +185,9 @@ class System {
 
  private:
   struct Scratch;
-  void gather_forces();
+  void evaluate(bool kick, double tau);
+  template <bool Kick>
+  void gather_forces(double tau);
   void spatial_sort();
   /// Gap (m) below which pairs are evaluated besides the laws' range: those
   /// that may touch within the next step (TimeStepPolicy).

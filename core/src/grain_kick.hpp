@@ -1,0 +1,35 @@
+// The velocity-Verlet kick of one grain in the deforming cell (private to the
+// kernel): shared by the integrator's grain loops (velocity_verlet.cpp) and the
+// force gather that kicks each grain as soon as its force is summed
+// (System::compute_forces_and_kick, system.cpp), so that both give the same bits.
+#pragma once
+
+#include "wetdem/particles.hpp"
+
+namespace wetdem {
+
+/// The raw arrays of the grain loops, non-aliasing (so that they vectorise).
+struct GrainArrays {
+  double* __restrict vx; double* __restrict vy; double* __restrict vz;
+  double* __restrict wx; double* __restrict wy; double* __restrict wz;
+  double* __restrict sx; double* __restrict sy; double* __restrict sz;
+  const double* __restrict fx; const double* __restrict fy; const double* __restrict fz;
+  const double* __restrict tx; const double* __restrict ty; const double* __restrict tz;
+  const double* __restrict im; const double* __restrict ii;
+  explicit GrainArrays(Particles& P)
+      : vx(P.vx.data()), vy(P.vy.data()), vz(P.vz.data()), wx(P.wx.data()), wy(P.wy.data()), wz(P.wz.data()),
+        sx(P.sx.data()), sy(P.sy.data()), sz(P.sz.data()), fx(P.fx.data()), fy(P.fy.data()), fz(P.fz.data()),
+        tx(P.tx.data()), ty(P.ty.data()), tz(P.tz.data()), im(P.inv_mass.data()), ii(P.inv_inertia.data()) {}
+};
+
+/// Grain k: v' += tau (F/m − ε̇ ⊙ v'),  ω += tau T/I.
+inline void kick_grain(const GrainArrays& g, long k, double tau, double e0, double e1, double e2) {
+  g.vx[k] += tau * (g.fx[k] * g.im[k] - e0 * g.vx[k]);
+  g.vy[k] += tau * (g.fy[k] * g.im[k] - e1 * g.vy[k]);
+  g.vz[k] += tau * (g.fz[k] * g.im[k] - e2 * g.vz[k]);
+  g.wx[k] += tau * g.tx[k] * g.ii[k];
+  g.wy[k] += tau * g.ty[k] * g.ii[k];
+  g.wz[k] += tau * g.tz[k] * g.ii[k];
+}
+
+}  // namespace wetdem
