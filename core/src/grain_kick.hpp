@@ -22,14 +22,21 @@ struct GrainArrays {
         tx(P.tx.data()), ty(P.ty.data()), tz(P.tz.data()), im(P.inv_mass.data()), ii(P.inv_inertia.data()) {}
 };
 
-/// Grain k: v' += tau (F/m − ε̇ ⊙ v'),  ω += tau T/I.
+/// Grain k with force (fx, fy, fz) and torque (tx, ty, tz):
+/// v' += tau (F/m − ε̇ ⊙ v'),  ω += tau T/I.
+inline void kick_grain(const GrainArrays& g, long k, double tau, double e0, double e1, double e2, double fx,
+                       double fy, double fz, double tx, double ty, double tz) {
+  g.vx[k] += tau * (fx * g.im[k] - e0 * g.vx[k]);
+  g.vy[k] += tau * (fy * g.im[k] - e1 * g.vy[k]);
+  g.vz[k] += tau * (fz * g.im[k] - e2 * g.vz[k]);
+  g.wx[k] += tau * tx * g.ii[k];
+  g.wy[k] += tau * ty * g.ii[k];
+  g.wz[k] += tau * tz * g.ii[k];
+}
+
+/// Grain k with its stored force and torque.
 inline void kick_grain(const GrainArrays& g, long k, double tau, double e0, double e1, double e2) {
-  g.vx[k] += tau * (g.fx[k] * g.im[k] - e0 * g.vx[k]);
-  g.vy[k] += tau * (g.fy[k] * g.im[k] - e1 * g.vy[k]);
-  g.vz[k] += tau * (g.fz[k] * g.im[k] - e2 * g.vz[k]);
-  g.wx[k] += tau * g.tx[k] * g.ii[k];
-  g.wy[k] += tau * g.ty[k] * g.ii[k];
-  g.wz[k] += tau * g.tz[k] * g.ii[k];
+  kick_grain(g, k, tau, e0, e1, e2, g.fx[k], g.fy[k], g.fz[k], g.tx[k], g.ty[k], g.tz[k]);
 }
 
 }  // namespace wetdem

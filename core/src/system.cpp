@@ -179,7 +179,8 @@ void System::gather_forces(double tau) {
     Ptx[g] = tx;
     Pty[g] = ty;
     Ptz[g] = tz;
-    if constexpr (Kick) kick_grain(ga, g, tau, e0, e1, e2);
+    // the sums just made, not the arrays written through other (restrict) pointers
+    if constexpr (Kick) kick_grain(ga, g, tau, e0, e1, e2, fx, fy, fz, tx, ty, tz);
   }
 }
 
