@@ -4,6 +4,9 @@
 // second (counter "particle_steps/s").  Configuration: diameter 1, density 1,
 // Hertz E = 1e5, ν = 0.3, μ = 0.3, ζ = 0.1, dt = 3.5e-4, skin 0.2, fixed cell;
 // "Reference" adds capillary_maugis with V_m = 1e-3 (D_r = 0.1), γ = 1.
+// Argument "store": 1 writes every pair's force into the store at every step
+// (System::store_pair_forces, as when every step is looked at); 0 at every
+// 100th step only, as the compress protocol does (its default check_every).
 //
 //   build/bin/bench_step --benchmark_counters_tabular=true
 #include <benchmark/benchmark.h>
@@ -14,14 +17,18 @@ namespace {
 
 using namespace wetdem;
 
-void run_steps(benchmark::State& state, const bench::Composition& laws, int replicate, int threads) {
+void run_steps(benchmark::State& state, const bench::Composition& laws, int replicate, int threads, bool store) {
   System s;
   bench::load_dense_packing(s, laws, replicate);
   s.threads = threads;
   auto integrator = bench::make_verlet();
   for (int k = 0; k < 300; ++k) integrator->step(s);  // warm-up: first rebuild and sort, history formed
   const long rebuilds0 = s.neighbours.rebuilds();
-  for (auto _ : state) integrator->step(s);
+  long k = 0;
+  for (auto _ : state) {
+    s.store_pair_forces = store || ++k % 100 == 0;
+    integrator->step(s);
+  }
   const double n = static_cast<double>(s.particles.size());
   state.counters["particle_steps/s"] =
       benchmark::Counter(n * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
@@ -32,23 +39,25 @@ void run_steps(benchmark::State& state, const bench::Composition& laws, int repl
   state.counters["rebuilds"] = static_cast<double>(s.neighbours.rebuilds() - rebuilds0);
 }
 
-void BM_Step_Linear(benchmark::State& st) { run_steps(st, bench::linear_composition(), 1, 1); }
+void BM_Step_Linear(benchmark::State& st) { run_steps(st, bench::linear_composition(), 1, 1, st.range(0) != 0); }
 void BM_Step_HertzMindlinViscous(benchmark::State& st) {
-  run_steps(st, bench::hertz_mindlin_viscous(), static_cast<int>(st.range(0)), static_cast<int>(st.range(1)));
+  run_steps(st, bench::hertz_mindlin_viscous(), static_cast<int>(st.range(0)), static_cast<int>(st.range(1)),
+            st.range(2) != 0);
 }
 void BM_Step_Reference(benchmark::State& st) {
-  run_steps(st, bench::reference_composition(), static_cast<int>(st.range(0)), static_cast<int>(st.range(1)));
+  run_steps(st, bench::reference_composition(), static_cast<int>(st.range(0)), static_cast<int>(st.range(1)),
+            st.range(2) != 0);
 }
 
-BENCHMARK(BM_Step_Linear)->Unit(benchmark::kMicrosecond)->MinTime(2.0)->UseRealTime();
-// args: replication per axis (1: N = 4000, 2: N = 32000), threads
+BENCHMARK(BM_Step_Linear)->ArgName("store")->Arg(0)->Unit(benchmark::kMicrosecond)->MinTime(2.0)->UseRealTime();
+// args: replication per axis (1: N = 4000, 2: N = 32000), threads, store
 BENCHMARK(BM_Step_HertzMindlinViscous)
-    ->ArgNames({"rep", "threads"})
-    ->Args({1, 1})->Args({1, 2})->Args({2, 1})->Args({2, 2})
+    ->ArgNames({"rep", "threads", "store"})
+    ->Args({1, 1, 0})->Args({1, 2, 0})->Args({2, 1, 0})->Args({2, 2, 0})->Args({1, 1, 1})->Args({1, 2, 1})
     ->Unit(benchmark::kMicrosecond)->MinTime(2.0)->UseRealTime();
 BENCHMARK(BM_Step_Reference)
-    ->ArgNames({"rep", "threads"})
-    ->Args({1, 1})->Args({1, 2})
+    ->ArgNames({"rep", "threads", "store"})
+    ->Args({1, 1, 0})->Args({1, 2, 0})->Args({1, 1, 1})
     ->Unit(benchmark::kMicrosecond)->MinTime(2.0)->UseRealTime();
 
 }  // namespace

@@ -26,6 +26,55 @@ namespace wetdem::pipeline {
 
 namespace {
 
+#if WETDEM_AVX512
+/// The packed positions (Kernel::pos: sx, sy, sz, R) of grains ix[0..7], as
+/// four vectors: a load of each grain's 32 bytes and a 8 x 4 transpose.
+inline void load_pos8(const double* pos, const std::uint32_t* ix, __m512d& x, __m512d& y, __m512d& z, __m512d& R) {
+  auto row2 = [&](int l) {
+    return _mm512_insertf64x4(_mm512_castpd256_pd512(_mm256_load_pd(pos + 4 * std::size_t(ix[l]))),
+                              _mm256_load_pd(pos + 4 * std::size_t(ix[l + 1])), 1);
+  };
+  const __m512d z01 = row2(0), z23 = row2(2), z45 = row2(4), z67 = row2(6);
+  const __m512d t0 = _mm512_unpacklo_pd(z01, z23), t1 = _mm512_unpackhi_pd(z01, z23);
+  const __m512d t2 = _mm512_unpacklo_pd(z45, z67), t3 = _mm512_unpackhi_pd(z45, z67);
+  const __m512i lo = _mm512_setr_epi64(0, 4, 1, 5, 8, 12, 9, 13), hi = _mm512_setr_epi64(2, 6, 3, 7, 10, 14, 11, 15);
+  x = _mm512_permutex2var_pd(t0, lo, t2);
+  z = _mm512_permutex2var_pd(t0, hi, t2);
+  y = _mm512_permutex2var_pd(t1, lo, t3);
+  R = _mm512_permutex2var_pd(t1, hi, t3);
+}
+
+/// The packed kinematics (Kernel::kin: vx, vy, vz, wx, wy, wz, m, 0) of
+/// grains ix[0..7], as eight vectors c[0..7]: a load of each grain's 64 bytes
+/// and a 8 x 8 transpose.
+inline void load_kin8(const double* kin, const std::uint32_t* ix, __m512d c[8]) {
+  __m512d r[8];
+  for (int l = 0; l < 8; ++l) r[l] = _mm512_load_pd(kin + 8 * std::size_t(ix[l]));
+  __m512d t[8], u[8];
+  for (int k = 0; k < 4; ++k) {
+    t[2 * k] = _mm512_unpacklo_pd(r[2 * k], r[2 * k + 1]);
+    t[2 * k + 1] = _mm512_unpackhi_pd(r[2 * k], r[2 * k + 1]);
+  }
+  // u0 = [a00 a10 a04 a14 a20 a30 a24 a34], u1 = [a02 a12 a06 a16 a22 ...], ...
+  u[0] = _mm512_shuffle_f64x2(t[0], t[2], 0x88);
+  u[1] = _mm512_shuffle_f64x2(t[0], t[2], 0xDD);
+  u[2] = _mm512_shuffle_f64x2(t[1], t[3], 0x88);
+  u[3] = _mm512_shuffle_f64x2(t[1], t[3], 0xDD);
+  u[4] = _mm512_shuffle_f64x2(t[4], t[6], 0x88);
+  u[5] = _mm512_shuffle_f64x2(t[4], t[6], 0xDD);
+  u[6] = _mm512_shuffle_f64x2(t[5], t[7], 0x88);
+  u[7] = _mm512_shuffle_f64x2(t[5], t[7], 0xDD);
+  c[0] = _mm512_shuffle_f64x2(u[0], u[4], 0x88);
+  c[4] = _mm512_shuffle_f64x2(u[0], u[4], 0xDD);
+  c[2] = _mm512_shuffle_f64x2(u[1], u[5], 0x88);
+  c[6] = _mm512_shuffle_f64x2(u[1], u[5], 0xDD);
+  c[1] = _mm512_shuffle_f64x2(u[2], u[6], 0x88);
+  c[5] = _mm512_shuffle_f64x2(u[2], u[6], 0xDD);
+  c[3] = _mm512_shuffle_f64x2(u[3], u[7], 0x88);
+  c[7] = _mm512_shuffle_f64x2(u[3], u[7], 0xDD);
+}
+#endif
+
 /// 1a. Branch vector and reach test of every pair of the chunk.
 [[maybe_unused]] WETDEM_PHASE void reach_test(const Kernel& K, ChunkScratch& s, std::size_t p0, std::size_t m) {
   const double L0 = K.L0, L1 = K.L1, L2 = K.L2, range = K.range;
@@ -101,14 +150,11 @@ void drop_pair(const Kernel& K, std::size_t p) {
 
 #if WETDEM_AVX512
 /// 1a + 1b with AVX-512, 8 pairs at a time: the grains' positions and radii
-/// loaded one by one (cheaper than a hardware gather on AMD Zen), the reach
-/// test, and each batch array compressed in a register and stored whole (the
-/// spare entries take the overhang).  Same arithmetic as reach_test().
+/// from the packed copy (one load per grain and a transpose, load_pos8), the
+/// reach test, and each batch array compressed in a register and stored
+/// whole (the spare entries take the overhang).  Same arithmetic as
+/// reach_test().
 WETDEM_PHASE std::size_t reach_compact_avx512(const Kernel& K, ChunkScratch& s, std::size_t p0, std::size_t m) {
-  const double* __restrict sx = K.sx;
-  const double* __restrict sy = K.sy;
-  const double* __restrict sz = K.sz;
-  const double* __restrict rad = K.rad;
   const std::uint32_t* __restrict ci = K.ci + p0;
   const std::uint32_t* __restrict cj = K.cj + p0;
   const std::int8_t* __restrict shx = K.shx + p0;
@@ -128,13 +174,9 @@ WETDEM_PHASE std::size_t reach_compact_avx512(const Kernel& K, ChunkScratch& s, 
       a[l] = ci[ql];
       b[l] = cj[ql];
     }
-#define WETDEM_G(arr, ix) \
-  _mm512_set_pd(arr[ix[7]], arr[ix[6]], arr[ix[5]], arr[ix[4]], arr[ix[3]], arr[ix[2]], arr[ix[1]], arr[ix[0]])
-    const __m512d sxa = WETDEM_G(sx, a), sxb = WETDEM_G(sx, b);
-    const __m512d sya = WETDEM_G(sy, a), syb = WETDEM_G(sy, b);
-    const __m512d sza = WETDEM_G(sz, a), szb = WETDEM_G(sz, b);
-    const __m512d Ra = WETDEM_G(rad, a), Rb = WETDEM_G(rad, b);
-#undef WETDEM_G
+    __m512d sxa, sya, sza, Ra, sxb, syb, szb, Rb;
+    load_pos8(K.pos, a, sxa, sya, sza, Ra);
+    load_pos8(K.pos, b, sxb, syb, szb, Rb);
     const __m512d hx = _mm512_cvtepi64_pd(_mm512_maskz_cvtepi8_epi64(valid, _mm_maskz_loadu_epi8(valid, shx + q)));
     const __m512d hy = _mm512_cvtepi64_pd(_mm512_maskz_cvtepi8_epi64(valid, _mm_maskz_loadu_epi8(valid, shy + q)));
     const __m512d hz = _mm512_cvtepi64_pd(_mm512_maskz_cvtepi8_epi64(valid, _mm_maskz_loadu_epi8(valid, shz + q)));
@@ -146,6 +188,7 @@ WETDEM_PHASE std::size_t reach_compact_avx512(const Kernel& K, ChunkScratch& s, 
     const __m512d r2 = dx * dx + dy * dy + dz * dz;
     const __m512d reach = Ra + Rb + range;
     const __mmask8 k = _mm512_mask_cmp_pd_mask(valid, r2, reach * reach, _CMP_LT_OQ);
+    s.kmask[q / 8] = k;
     // left the reach: dropped (rare)
     const __mmask8 was = _mm512_mask_test_epi64_mask(
         valid, _mm512_maskz_cvtepu8_epi64(valid, _mm_maskz_loadu_epi8(valid, state + q)), _mm512_set1_epi64(kInRange));
@@ -285,30 +328,20 @@ void pad_batch(ChunkScratch& s, std::size_t p0, std::size_t n) {
 }
 
 #if WETDEM_AVX512
-/// 2 with AVX-512, 8 pairs at a time, the grains' data loaded one by one;
-/// the expressions of geometry(), with the vector operators.
+/// 2 with AVX-512, 8 pairs at a time, the grains' kinematics from the packed
+/// copy (load_kin8); the expressions of geometry(), with the vector operators.
 WETDEM_PHASE void geometry_avx512(const Kernel& K, ChunkScratch& s, std::size_t n) {
-  const double* __restrict mass = K.mass;
-  const double* __restrict vx = K.vx;
-  const double* __restrict vy = K.vy;
-  const double* __restrict vz = K.vz;
-  const double* __restrict wx = K.wx;
-  const double* __restrict wy = K.wy;
-  const double* __restrict wz = K.wz;
   const __m512d e0 = _mm512_set1_pd(K.e0), e1 = _mm512_set1_pd(K.e1), e2 = _mm512_set1_pd(K.e2);
   const __m512d one = _mm512_set1_pd(1.0), half = _mm512_set1_pd(0.5), zero = _mm512_setzero_pd();
   const __m512i inrange = _mm512_set1_epi64(kInRange), inrange_touching = _mm512_set1_epi64(kInRange | kTouching);
   for (std::size_t k = 0; k < n; k += 8) {
     const std::uint32_t* a = s.i + k;
     const std::uint32_t* b = s.j + k;
-#define WETDEM_G(arr, ix) \
-  _mm512_set_pd(arr[ix[7]], arr[ix[6]], arr[ix[5]], arr[ix[4]], arr[ix[3]], arr[ix[2]], arr[ix[1]], arr[ix[0]])
-    const __m512d vxa = WETDEM_G(vx, a), vya = WETDEM_G(vy, a), vza = WETDEM_G(vz, a);
-    const __m512d vxb = WETDEM_G(vx, b), vyb = WETDEM_G(vy, b), vzb = WETDEM_G(vz, b);
-    const __m512d wax = WETDEM_G(wx, a), way = WETDEM_G(wy, a), waz = WETDEM_G(wz, a);
-    const __m512d wbx = WETDEM_G(wx, b), wby = WETDEM_G(wy, b), wbz = WETDEM_G(wz, b);
-    const __m512d ma = WETDEM_G(mass, a), mb = WETDEM_G(mass, b);
-#undef WETDEM_G
+    __m512d ka[8], kb[8];
+    load_kin8(K.kin, a, ka);
+    load_kin8(K.kin, b, kb);
+    const __m512d vxa = ka[0], vya = ka[1], vza = ka[2], wax = ka[3], way = ka[4], waz = ka[5], ma = ka[6];
+    const __m512d vxb = kb[0], vyb = kb[1], vzb = kb[2], wbx = kb[3], wby = kb[4], wbz = kb[5], mb = kb[6];
     const __m512d dx = _mm512_load_pd(s.nx + k), dy = _mm512_load_pd(s.ny + k), dz = _mm512_load_pd(s.nz + k);
     const __m512d r = _mm512_sqrt_pd(_mm512_load_pd(s.r + k));
     const __m512d inv = one / r;
@@ -370,6 +403,164 @@ WETDEM_PHASE void save_history(const Kernel& K, const ChunkScratch& s, std::size
     const double* __restrict hb = s.hist[c].v;
     for (std::size_t k = 0; k < n; ++k) H[bpair[k]] = hb[k];
   }
+}
+
+#if WETDEM_AVX512
+// The vector path of 3a, 3c and 4b: the chunk's pairs are contiguous in the
+// store, so each 8 of them are one vector, compressed into the batch (or
+// expanded from it) with the reach mask of reach_compact_avx512() — in place
+// of one indexed load or store per pair.  Pure data movement: the same values.
+
+/// 3a, vector path; the padding up to n16 is zeroed.
+WETDEM_PHASE void load_history_avx512(const Kernel& K, ChunkScratch& s, std::size_t p0, std::size_t m,
+                                      std::size_t n16) {
+  for (std::size_t c = 0; c < K.ncol; ++c) {
+    const double* H = K.hist[c] + p0;
+    double* hb = s.hist[c].v;
+    std::size_t o = 0;
+    for (std::size_t q = 0; q < m; q += 8) {
+      const __mmask8 k = s.kmask[q / 8];
+      _mm512_storeu_pd(hb + o, _mm512_maskz_compress_pd(k, _mm512_maskz_loadu_pd(k, H + q)));
+      o += static_cast<std::size_t>(__builtin_popcount(k));
+    }
+    for (std::size_t k = o; k < n16; ++k) hb[k] = 0.0;
+  }
+}
+
+/// 3c, vector path.
+WETDEM_PHASE void save_history_avx512(const Kernel& K, const ChunkScratch& s, std::size_t p0, std::size_t m) {
+  for (std::size_t c = 0; c < K.ncol; ++c) {
+    double* H = K.hist[c] + p0;
+    const double* hb = s.hist[c].v;
+    std::size_t o = 0;
+    for (std::size_t q = 0; q < m; q += 8) {
+      const __mmask8 k = s.kmask[q / 8];
+      _mm512_mask_storeu_pd(H + q, k, _mm512_maskz_expand_pd(k, _mm512_loadu_pd(hb + o)));
+      o += static_cast<std::size_t>(__builtin_popcount(k));
+    }
+  }
+}
+
+/// The lanes of the chunk's pairs q .. q+7 that exist.
+inline __mmask8 valid_lanes(std::size_t q, std::size_t m) {
+  const std::size_t left = m - q;
+  return static_cast<__mmask8>(left >= 8 ? 0xffu : (1u << left) - 1u);
+}
+
+/// 4b, vector path: the flags into the store.
+WETDEM_PHASE void store_state_avx512(const Kernel& K, const ChunkScratch& s, std::size_t p0, std::size_t m) {
+  std::uint8_t* state = K.state + p0;
+  std::size_t o = 0;
+  for (std::size_t q = 0; q < m; q += 8) {
+    const __mmask8 k = s.kmask[q / 8];
+    if (k) {
+      const __m512i f = _mm512_maskz_expand_epi64(k, _mm512_loadu_si512(s.flags + o));
+      _mm_mask_storeu_epi8(state + q, k, _mm512_cvtepi64_epi8(f));
+    }
+    o += static_cast<std::size_t>(__builtin_popcount(k));
+  }
+}
+
+/// 4c, vector path: the pair forces and torques into the store, 8 pairs of
+/// the chunk at a time; the pairs out of reach get zeros.
+WETDEM_PHASE void store_forces_avx512(const Kernel& K, const ChunkScratch& s, std::size_t p0, std::size_t m) {
+  double* const dst[10] = {K.Cfx + p0, K.Cfy + p0, K.Cfz + p0, K.Cfn + p0, K.Ctix + p0,
+                           K.Ctiy + p0, K.Ctiz + p0, K.Ctjx + p0, K.Ctjy + p0, K.Ctjz + p0};
+  const double* const src[10] = {s.Fx, s.Fy, s.Fz, s.fn, s.tix, s.tiy, s.tiz, s.tjx, s.tjy, s.tjz};
+  std::size_t o = 0;
+  for (std::size_t q = 0; q < m; q += 8) {
+    const __mmask8 k = s.kmask[q / 8], v = valid_lanes(q, m);
+    for (int a = 0; a < 10; ++a)
+      _mm512_mask_storeu_pd(dst[a] + q, v, _mm512_maskz_expand_pd(k, _mm512_loadu_pd(src[a] + o)));
+    o += static_cast<std::size_t>(__builtin_popcount(k));
+  }
+}
+#endif
+
+/// 4b. The flags into the store.
+WETDEM_PHASE void store_state(const Kernel& K, const ChunkScratch& s, std::size_t n) {
+  for (std::size_t k = 0; k < n; ++k) K.state[s.pair[k]] = static_cast<std::uint8_t>(s.flags[k]);
+}
+
+/// 4c. The pair forces and torques into the store; the pairs out of reach get
+/// zeros.
+WETDEM_PHASE void store_forces(const Kernel& K, const ChunkScratch& s, std::size_t p0, std::size_t m, std::size_t n) {
+  double* const dst[10] = {K.Cfx, K.Cfy, K.Cfz, K.Cfn, K.Ctix, K.Ctiy, K.Ctiz, K.Ctjx, K.Ctjy, K.Ctjz};
+  const double* const src[10] = {s.Fx, s.Fy, s.Fz, s.fn, s.tix, s.tiy, s.tiz, s.tjx, s.tjy, s.tjz};
+  for (int a = 0; a < 10; ++a) {
+    double* __restrict d = dst[a];
+    const double* __restrict v = src[a];
+    std::fill(d + p0, d + p0 + m, 0.0);
+    for (std::size_t k = 0; k < n; ++k) d[s.pair[k]] = v[k];
+  }
+}
+
+/// 4d. The virial and the largest overlap, in pair order.
+WETDEM_PHASE void virial_and_overlap(const ChunkScratch& s, std::size_t n, Sym3& virial, double& omax,
+                                     std::uint32_t& opair) {
+  const std::uint32_t* __restrict bpair = s.pair;
+  const double* __restrict Fx = s.Fx;
+  const double* __restrict Fy = s.Fy;
+  const double* __restrict Fz = s.Fz;
+  const double* __restrict bx = s.bx;
+  const double* __restrict by = s.by;
+  const double* __restrict bz = s.bz;
+  const double* __restrict ov = s.ov;
+  double v0 = 0, v1 = 0, v2 = 0, v3 = 0, v4 = 0, v5 = 0, om = 0.0;
+  std::uint32_t op = 0;
+  for (std::size_t k = 0; k < n; ++k) {
+    v0 += Fx[k] * bx[k];
+    v1 += Fy[k] * by[k];
+    v2 += Fz[k] * bz[k];
+    v3 += 0.5 * (Fy[k] * bz[k] + Fz[k] * by[k]);  // symmetric part: F ⊗ r is symmetric only at equilibrium
+    v4 += 0.5 * (Fx[k] * bz[k] + Fz[k] * bx[k]);
+    v5 += 0.5 * (Fx[k] * by[k] + Fy[k] * bx[k]);
+    if (ov[k] > om) {
+      om = ov[k];
+      op = bpair[k];
+    }
+  }
+  virial = {v0, v1, v2, v3, v4, v5};
+  omax = om;
+  opair = op;
+}
+
+/// 4e. The batch's pair results added to the grains' sums, in pair order:
+/// force on j +F, on i −F; torques t_j, t_i.  The batch is sorted by i, so
+/// grain i's sum is carried in registers along its run of pairs (j > i never
+/// names the grain being carried).
+WETDEM_PHASE void scatter_to_grains(const GrainSums& G, const ChunkScratch& s, std::size_t n) {
+  if (n == 0) return;
+  double* __restrict Pfx = G.fx;
+  double* __restrict Pfy = G.fy;
+  double* __restrict Pfz = G.fz;
+  double* __restrict Ptx = G.tx;
+  double* __restrict Pty = G.ty;
+  double* __restrict Ptz = G.tz;
+  std::uint32_t a = s.i[0];
+  double fx = Pfx[a], fy = Pfy[a], fz = Pfz[a], tx = Ptx[a], ty = Pty[a], tz = Ptz[a];
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::uint32_t ak = s.i[k], b = s.j[k];
+    if (ak != a) {
+      Pfx[a] = fx; Pfy[a] = fy; Pfz[a] = fz; Ptx[a] = tx; Pty[a] = ty; Ptz[a] = tz;
+      a = ak;
+      fx = Pfx[a]; fy = Pfy[a]; fz = Pfz[a]; tx = Ptx[a]; ty = Pty[a]; tz = Ptz[a];
+    }
+    const double Fx = s.Fx[k], Fy = s.Fy[k], Fz = s.Fz[k];
+    Pfx[b] += Fx;
+    Pfy[b] += Fy;
+    Pfz[b] += Fz;
+    Ptx[b] += s.tjx[k];
+    Pty[b] += s.tjy[k];
+    Ptz[b] += s.tjz[k];
+    fx -= Fx;
+    fy -= Fy;
+    fz -= Fz;
+    tx += s.tix[k];
+    ty += s.tiy[k];
+    tz += s.tiz[k];
+  }
+  Pfx[a] = fx; Pfy[a] = fy; Pfz[a] = fz; Ptx[a] = tx; Pty[a] = ty; Ptz[a] = tz;
 }
 
 /// Statistics of one chunk.
@@ -447,73 +638,11 @@ WETDEM_PHASE ChunkStats pair_results(ChunkScratch& s, std::size_t n) {
   return {touching, distant, sliding, kmax};
 }
 
-/// 4b. Results into the store (by pair), virial and largest overlap, in pair
-/// order.
-WETDEM_PHASE void store_results(const Kernel& K, const ChunkScratch& s, std::size_t n, Sym3& virial, double& omax,
-                                std::uint32_t& opair) {
-  double* __restrict Cfx = K.Cfx;
-  double* __restrict Cfy = K.Cfy;
-  double* __restrict Cfz = K.Cfz;
-  double* __restrict Cfn = K.Cfn;
-  double* __restrict Ctix = K.Ctix;
-  double* __restrict Ctiy = K.Ctiy;
-  double* __restrict Ctiz = K.Ctiz;
-  double* __restrict Ctjx = K.Ctjx;
-  double* __restrict Ctjy = K.Ctjy;
-  double* __restrict Ctjz = K.Ctjz;
-  std::uint8_t* __restrict state = K.state;
-  const std::uint32_t* __restrict bpair = s.pair;
-  const double* __restrict Fx = s.Fx;
-  const double* __restrict Fy = s.Fy;
-  const double* __restrict Fz = s.Fz;
-  const double* __restrict tix = s.tix;
-  const double* __restrict tiy = s.tiy;
-  const double* __restrict tiz = s.tiz;
-  const double* __restrict tjx = s.tjx;
-  const double* __restrict tjy = s.tjy;
-  const double* __restrict tjz = s.tjz;
-  const double* __restrict bx = s.bx;
-  const double* __restrict by = s.by;
-  const double* __restrict bz = s.bz;
-  const double* __restrict ov = s.ov;
-  const double* __restrict bfn = s.fn;
-  const std::uint64_t* __restrict bflags = s.flags;
-  double v0 = 0, v1 = 0, v2 = 0, v3 = 0, v4 = 0, v5 = 0, om = 0.0;
-  std::uint32_t op = 0;
-  for (std::size_t k = 0; k < n; ++k) {
-    const std::uint32_t p = bpair[k];
-    Cfx[p] = Fx[k];
-    Cfy[p] = Fy[k];
-    Cfz[p] = Fz[k];
-    Cfn[p] = bfn[k];
-    Ctix[p] = tix[k];
-    Ctiy[p] = tiy[k];
-    Ctiz[p] = tiz[k];
-    Ctjx[p] = tjx[k];
-    Ctjy[p] = tjy[k];
-    Ctjz[p] = tjz[k];
-    state[p] = static_cast<std::uint8_t>(bflags[k]);
-    v0 += Fx[k] * bx[k];
-    v1 += Fy[k] * by[k];
-    v2 += Fz[k] * bz[k];
-    v3 += 0.5 * (Fy[k] * bz[k] + Fz[k] * by[k]);  // symmetric part: F ⊗ r is symmetric only at equilibrium
-    v4 += 0.5 * (Fx[k] * bz[k] + Fz[k] * bx[k]);
-    v5 += 0.5 * (Fx[k] * by[k] + Fy[k] * bx[k]);
-    if (ov[k] > om) {
-      om = ov[k];
-      op = p;
-    }
-  }
-  virial = {v0, v1, v2, v3, v4, v5};
-  omax = om;
-  opair = op;
-}
-
 }  // namespace
 
 /// One chunk: reach, batch, laws, results (see wetdem/system.hpp).
 void evaluate_chunk(const Kernel& K, const std::vector<LawSlot>& laws, ChunkScratch& cs, std::size_t chunk,
-                    detail::ChunkResult& out) {
+                    detail::ChunkResult& out, const GrainSums& sums, bool store) {
   const std::size_t p0 = chunk * kChunk;
   const std::size_t m = std::min(kChunk, K.npairs - p0);
   std::size_t n;
@@ -537,19 +666,47 @@ void evaluate_chunk(const Kernel& K, const std::vector<LawSlot>& laws, ChunkScra
 #endif
     geometry(K, cs, n16);
   if (n > 0 && !laws.empty()) {
-    load_history(K, cs, n16);
+#if WETDEM_AVX512
+    if (K.vector_path)
+      load_history_avx512(K, cs, p0, m, n16);
+    else
+#endif
+      load_history(K, cs, n16);
     cs.batch.n = n;
     cs.batch.dt = K.dt;
     for (std::size_t l = 0; l < laws.size(); ++l) {
       cs.batch.hist = cs.law_hist[l].data();
       laws[l].law->compute(cs.batch);
     }
-    save_history(K, cs, n);
+#if WETDEM_AVX512
+    if (K.vector_path)
+      save_history_avx512(K, cs, p0, m);
+    else
+#endif
+      save_history(K, cs, n);
   }
   const ChunkStats st = pair_results(cs, n);
-  store_results(K, cs, n, out.virial, out.omax, out.opair);
+#if WETDEM_AVX512
+  if (K.vector_path) {
+    store_state_avx512(K, cs, p0, m);
+    if (store) store_forces_avx512(K, cs, p0, m);
+  } else
+#endif
+  {
+    store_state(K, cs, n);
+    if (store) store_forces(K, cs, p0, m, n);
+  }
+  virial_and_overlap(cs, n, out.virial, out.omax, out.opair);
+  scatter_to_grains(sums, cs, n);
   out.counts = {st.touching, st.distant, st.sliding, n};
   out.kmax = st.kmax;
+}
+
+void pack_grains(const Particles& P, PackedPos* pos, PackedKin* kin, std::size_t g0, std::size_t g1) {
+  for (std::size_t g = g0; g < g1; ++g) {
+    pos[g] = {{P.sx[g], P.sy[g], P.sz[g], P.radius[g]}};
+    kin[g] = {{P.vx[g], P.vy[g], P.vz[g], P.wx[g], P.wy[g], P.wz[g], P.mass[g], 0.0}};
+  }
 }
 
 bool vector_path_compiled() {

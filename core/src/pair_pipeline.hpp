@@ -33,23 +33,29 @@ struct Kernel {
   double* const* hist;
   std::size_t ncol, npairs;
   double *Cfx, *Cfy, *Cfz, *Cfn, *Ctix, *Ctiy, *Ctiz, *Ctjx, *Ctjy, *Ctjz;
+  // vector path: grain g's sx, sy, sz, R at pos[4g ...] (32-byte aligned) and
+  // vx, vy, vz, wx, wy, wz, m, 0 at kin[8g ...] (64-byte aligned), packed
+  // from the arrays above at the start of the evaluation (pack_grains)
+  const double *pos, *kin;
   // cell and step
   double L0, L1, L2, e0, e1, e2, range, dt;
   bool vector_path;  // System::vector_path and compiled in
 };
 
+/// Per-thread buffers: one chunk, then one batch.  The batch arrays written
+/// by the compaction, and those the vector path reads whole vectors of, have
+/// 8 spare entries.
+constexpr std::size_t kPad = kChunk + 8;
+
 /// One batch-local history column (contact_batch.hpp: hist[c][k]).
 struct alignas(kBatchAlign) HistColumn {
-  double v[kChunk];
+  double v[kPad];
 };
-
-/// Per-thread buffers: one chunk, then one batch.  The batch arrays written
-/// by the compaction have 8 spare entries (it stores whole vectors).
-constexpr std::size_t kPad = kChunk + 8;
 struct ChunkScratch {
   // -- the chunk, by position q in it (reach test) --
   alignas(64) double qdx[kChunk], qdy[kChunk], qdz[kChunk], qr2[kChunk], qRa[kChunk], qRb[kChunk];
   alignas(64) std::uint64_t qin[kChunk];  // chunk pair q is within reach (0 or 1)
+  std::uint8_t kmask[kChunk / 8];          // vector path: pairs 8b..8b+7 of the chunk within reach (bits)
   // -- the batch (contact_batch.hpp); Ra, Rb: radii of i and j --
   alignas(64) std::uint32_t pair[kPad], i[kPad], j[kPad];
   alignas(64) double nx[kPad], ny[kPad], nz[kPad], r[kPad], Ra[kPad], Rb[kPad];
@@ -57,21 +63,41 @@ struct ChunkScratch {
   alignas(64) double li[kChunk], lj[kChunk], rmin[kChunk];
   alignas(64) double dvx[kChunk], dvy[kChunk], dvz[kChunk], hdot[kChunk], vcx[kChunk], vcy[kChunk], vcz[kChunk];
   alignas(64) double wrx[kChunk], wry[kChunk], wrz[kChunk], wmx[kChunk], wmy[kChunk], wmz[kChunk];
-  alignas(64) double fn_elastic[kChunk], kn[kChunk], k_step[kChunk], fn[kChunk], ftx[kChunk], fty[kChunk], ftz[kChunk];
+  alignas(64) double fn_elastic[kChunk], kn[kChunk], k_step[kChunk], fn[kPad], ftx[kChunk], fty[kChunk], ftz[kChunk];
   alignas(64) double mx[kChunk], my[kChunk], mz[kChunk];
-  alignas(64) std::uint64_t flags[kChunk];
+  alignas(64) std::uint64_t flags[kPad];
   // -- pair results --
-  alignas(64) double Fx[kChunk], Fy[kChunk], Fz[kChunk], tix[kChunk], tiy[kChunk], tiz[kChunk];
-  alignas(64) double tjx[kChunk], tjy[kChunk], tjz[kChunk], bx[kChunk], by[kChunk], bz[kChunk], ov[kChunk];
+  alignas(64) double Fx[kPad], Fy[kPad], Fz[kPad], tix[kPad], tiy[kPad], tiz[kPad];
+  alignas(64) double tjx[kPad], tjy[kPad], tjz[kPad], bx[kChunk], by[kChunk], bz[kChunk], ov[kChunk];
   // -- batch-local history: column c of the store is hist[c]; law l sees law_hist[l] --
   std::vector<HistColumn> hist;
   std::vector<std::vector<double*>> law_hist;
   ContactBatch batch;
 };
 
-/// Reach, batch, laws and results of chunk `chunk` of the store.
+/// Packed copies of the grains' positions and kinematics (Kernel::pos, kin).
+struct alignas(32) PackedPos {
+  double v[4];
+};
+struct alignas(64) PackedKin {
+  double v[8];
+};
+
+/// Grains [g0, g1) into the packed copies.
+void pack_grains(const Particles& P, PackedPos* pos, PackedKin* kin, std::size_t g0, std::size_t g1);
+
+/// Force and torque sums of the grains, one thread's (scatter_to_grains).
+struct GrainSums {
+  double *fx, *fy, *fz, *tx, *ty, *tz;
+};
+
+/// Reach, batch, laws and results of chunk `chunk` of the store.  The pair
+/// results are added to `sums`, pair by pair in pair order (each thread runs
+/// its chunks in chunk order: its sums are left folds in pair order,
+/// System::evaluate).  With `store`, they also go into the store (the pairs
+/// out of reach get zeros).
 void evaluate_chunk(const Kernel& K, const std::vector<LawSlot>& laws, ChunkScratch& cs, std::size_t chunk,
-                    detail::ChunkResult& out);
+                    detail::ChunkResult& out, const GrainSums& sums, bool store);
 
 /// Whether the AVX-512 phases were compiled in (the build machine has AVX-512).
 bool vector_path_compiled();

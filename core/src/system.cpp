@@ -21,6 +21,14 @@ using pipeline::HistColumn;
 using pipeline::kChunk;
 using pipeline::Kernel;
 
+/// The share of the chunks the first thread of a team takes, relative to an
+/// equal share (the others also write their pair results into the store).
+constexpr double kFirstShare = 1.05;
+/// The range of the grains the first thread takes in the gather, relative
+/// to an equal range (the later grains have more to gather).
+constexpr double kFirstGather = 1.05;
+
+
 struct System::Scratch : ChunkScratch {
   Scratch() {
     ContactBatch& b = batch;
@@ -31,6 +39,9 @@ struct System::Scratch : ChunkScratch {
     b.fn_elastic = fn_elastic; b.kn = kn; b.k_step = k_step; b.fn = fn; b.ftx = ftx; b.fty = fty; b.ftz = ftz;
     b.mx = mx; b.my = my; b.mz = mz; b.flags = flags;
   }
+  /// A thread's own force and torque sums of the grains (threads after the
+  /// first; sized when the number of grains changes, not per step).
+  std::vector<double> sum[6];
   /// Sizes the history buffers for the composition (once, not per step).
   void configure(const std::vector<LawSlot>& laws, std::size_t ncol) {
     hist.assign(ncol, HistColumn{});
@@ -121,18 +132,31 @@ void System::set_skin(double skin) {
 }
 
 template <bool Kick>
-void System::gather_forces(double tau) {
-  // For grain g this adds, in increasing pair index, first the pairs where g
-  // is j, then those where g is i: the order of the pairs in the store (sorted
-  // by (i, j), so every pair (x, g) comes before every pair (g, y)), for any
-  // number of threads.  Pairs out of reach hold exact zeros and are added
-  // too: from +0, a sum of doubles never becomes −0, so adding +0 changes no
-  // bit, and the loop needs no branch.  An orphaned worksharing loop: run by
-  // the team of compute_forces (or serially outside a parallel region).  With
-  // Kick, grain g is then kicked by tau (compute_forces_and_kick).
+void System::gather_forces(double tau, int team) {
+  // Grain g's force is the left fold, from +0, of its pairs' contributions in
+  // pair order (+F where g is j, −F where g is i; torques t_j, t_i).  The
+  // store is sorted by (i, j) with i < j, so that order is: every pair where g
+  // is j, then every pair where g is i.  Thread t's sums hold that fold over
+  // the pairs of its share (evaluate); here each grain takes the sum of the
+  // thread of its first pair and, if its last pair belongs to a later
+  // thread, continues it with its pairs from the end of that share on, read
+  // back from the store.  Pairs out of reach hold exact zeros there: from +0
+  // a sum of doubles never becomes −0, so adding +0 changes no bit.  An
+  // orphaned worksharing loop without its barrier (nowait): run by the team
+  // of evaluate(), whose region ends with one (or serially
+  // outside a parallel region).  With Kick, grain g is then kicked by tau
+  // (compute_forces_and_kick).
   Particles& P = particles;
   const GrainArrays ga(P);
   const double e0 = cell.rate(0), e1 = cell.rate(1), e2 = cell.rate(2);
+  const long n = static_cast<long>(P.size());
+  if (team <= 1) {  // one thread made every sum: the kick alone
+    if constexpr (Kick) {
+#pragma omp for simd schedule(static) nowait
+      for (long g = 0; g < n; ++g) kick_grain(ga, g, tau, e0, e1, e2);
+    }
+    return;
+  }
   const ContactStore& C = contacts;
   const std::uint32_t* __restrict jstart = by_j_start_.data();
   const std::uint32_t* __restrict jpair = by_j_pair_.data();
@@ -152,26 +176,65 @@ void System::gather_forces(double tau) {
   double* __restrict Ptx = P.tx.data();
   double* __restrict Pty = P.ty.data();
   double* __restrict Ptz = P.tz.data();
-  const long n = static_cast<long>(P.size());
-#pragma omp for schedule(static)
-  for (long g = 0; g < n; ++g) {
-    double fx = 0, fy = 0, fz = 0, tx = 0, ty = 0, tz = 0;
-    for (std::uint32_t q = jstart[g]; q < jstart[g + 1]; ++q) {
-      const std::uint32_t p = jpair[q];
-      fx += Cfx[p];
-      fy += Cfy[p];
-      fz += Cfz[p];
-      tx += Ctjx[p];
-      ty += Ctjy[p];
-      tz += Ctjz[p];
+  const std::size_t* share = share_begin_.data();
+  auto thread_of = [&](std::uint32_t p) {  // the share that holds pair p
+    const std::size_t c = p / kChunk;
+    int t = 0;
+    while (t + 1 < team && c >= share[t + 1]) ++t;
+    return t;
+  };
+  // Contiguous ranges of grains; the grains that continue are mostly in the
+  // later ones (the ends of the shares, and the last grains, partners of the
+  // first ones across the periodic boundary), so the first thread takes
+  // kFirstGather of an equal range.
+#ifdef _OPENMP
+  const int t = omp_in_parallel() ? omp_get_thread_num() : 0;
+#else
+  const int t = 0;
+#endif
+  auto grain_begin = [&](int u) -> long {
+    if (u <= 0) return 0;
+    if (u >= team) return n;
+    const double first = kFirstGather * static_cast<double>(n) / team;
+    return static_cast<long>(first + (static_cast<double>(n) - first) * (u - 1) / (team - 1) + 0.5);
+  };
+  const long g_end = grain_begin(t + 1);
+  for (long g = grain_begin(t); g < g_end; ++g) {
+    const std::uint32_t j0 = jstart[g], j1 = jstart[g + 1], i0 = istart[g], i1 = istart[g + 1];
+    if (j0 == j1 && i0 == i1) {  // no pair: zero force
+      if constexpr (Kick) kick_grain(ga, g, tau, e0, e1, e2, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
+      continue;
     }
-    for (std::uint32_t p = istart[g]; p < istart[g + 1]; ++p) {
-      fx -= Cfx[p];
-      fy -= Cfy[p];
-      fz -= Cfz[p];
-      tx += Ctix[p];
-      ty += Ctiy[p];
-      tz += Ctiz[p];
+    const int first = thread_of(j0 < j1 ? jpair[j0] : i0);
+    const int last = thread_of(i0 < i1 ? i1 - 1 : jpair[j1 - 1]);
+    double fx, fy, fz, tx, ty, tz;
+    if (first == 0) {
+      fx = Pfx[g]; fy = Pfy[g]; fz = Pfz[g]; tx = Ptx[g]; ty = Pty[g]; tz = Ptz[g];
+    } else {
+      const Scratch& o = *scratch_[static_cast<std::size_t>(first)];
+      fx = o.sum[0][g]; fy = o.sum[1][g]; fz = o.sum[2][g]; tx = o.sum[3][g]; ty = o.sum[4][g]; tz = o.sum[5][g];
+    }
+    if (last != first) {  // continued with the pairs after the first thread's share
+      const std::uint32_t q1 = static_cast<std::uint32_t>(std::min(C.size(), share[first + 1] * kChunk));
+      std::uint32_t q = j0;
+      while (q < j1 && jpair[q] < q1) ++q;  // jpair is increasing for each grain
+      for (; q < j1; ++q) {
+        const std::uint32_t p = jpair[q];
+        fx += Cfx[p];
+        fy += Cfy[p];
+        fz += Cfz[p];
+        tx += Ctjx[p];
+        ty += Ctjy[p];
+        tz += Ctjz[p];
+      }
+      for (std::uint32_t p = std::max(i0, q1); p < i1; ++p) {
+        fx -= Cfx[p];
+        fy -= Cfy[p];
+        fz -= Cfz[p];
+        tx += Ctix[p];
+        ty += Ctiy[p];
+        tz += Ctiz[p];
+      }
     }
     Pfx[g] = fx;
     Pfy[g] = fy;
@@ -311,33 +374,74 @@ void System::evaluate(bool kick, double tau) {
 
   Particles& P = particles;
   ContactStore& C = contacts;
+  packed_pos_.resize(std::max<std::size_t>(P.size(), 1));
+  packed_kin_.resize(std::max<std::size_t>(P.size(), 1));
   const Kernel K{P.sx.data(), P.sy.data(), P.sz.data(), P.radius.data(), P.mass.data(),
                  P.vx.data(), P.vy.data(), P.vz.data(), P.wx.data(), P.wy.data(), P.wz.data(),
                  C.i.data(), C.j.data(), C.shx.data(), C.shy.data(), C.shz.data(), C.state.data(),
                  hist_cols_.data(), ncol, C.size(),
                  C.fx.data(), C.fy.data(), C.fz.data(), C.fn.data(), C.tix.data(), C.tiy.data(), C.tiz.data(),
                  C.tjx.data(), C.tjy.data(), C.tjz.data(),
+                 packed_pos_.data()->v, packed_kin_.data()->v,
                  cell.L[0], cell.L[1], cell.L[2], cell.rate(0), cell.rate(1), cell.rate(2),
                  std::max(interaction_range(), closing_band()), dt,
                  vector_path && vector_path_compiled()};
-  const long nc = static_cast<long>(nchunks);
-  // One team for the whole evaluation: chunks (static schedule, fixed
-  // boundaries), then the per-grain gather after the implicit barrier.
+  // One team for the whole evaluation.  Thread t evaluates the chunks
+  // [c_t, c_t+1) (fixed chunk boundaries, contiguous shares, in chunk order)
+  // and adds their pair results to its own sums of the grains (thread 0: the
+  // grains' force and torque arrays): for a grain whose pairs all belong to
+  // one thread, that sum is the left fold over its pairs in pair order, the
+  // grain's force.  The threads after the first also leave their pair
+  // results in the store; after the barrier, a grain whose pairs belong to
+  // several threads continues the sum of the first of them with its pairs of
+  // the others, read back from the store (gather_forces).  So every sum is
+  // the same fold whatever the number of threads.
+  const std::size_t ng = P.size();
+  for (int t = 1; t < nt; ++t)
+    for (auto& v : scratch_[static_cast<std::size_t>(t)]->sum) v.resize(ng);
+  share_begin_.assign(static_cast<std::size_t>(nt) + 1, nchunks);
+  const bool pack = K.vector_path;
+  int team_size = 1;
 #pragma omp parallel num_threads(nt) if (nt > 1)
   {
 #ifdef _OPENMP
-    Scratch& s = *scratch_[omp_get_thread_num()];
+    const int t = omp_get_thread_num(), team = omp_get_num_threads();
 #else
-    Scratch& s = *scratch_[0];
+    const int t = 0, team = 1;
 #endif
-#pragma omp for schedule(static)
-    for (long c = 0; c < nc; ++c) pipeline::evaluate_chunk(K, laws_, s, static_cast<std::size_t>(c), chunks_[c]);
+    Scratch& s = *scratch_[static_cast<std::size_t>(t)];
+    if (pack) {  // the packed copies for the vector path, shared out, then a barrier
+      pipeline::pack_grains(P, packed_pos_.data(), packed_kin_.data(), ng * t / team, ng * (t + 1) / team);
+#pragma omp barrier
+    }
+    // shares: the threads after the first also store their pair results, so
+    // the first takes kFirstShare of an equal share more
+    auto begin = [&](int u) -> std::size_t {
+      if (u <= 0) return 0;
+      if (u >= team) return nchunks;
+      const double first = kFirstShare * static_cast<double>(nchunks) / team;
+      return static_cast<std::size_t>(first + (static_cast<double>(nchunks) - first) * (u - 1) / (team - 1) + 0.5);
+    };
+    const std::size_t c0 = begin(t), c1 = begin(t + 1);
+    share_begin_[static_cast<std::size_t>(t)] = c0;
+    if (t == 0) team_size = team;
+    pipeline::GrainSums sums{P.fx.data(), P.fy.data(), P.fz.data(), P.tx.data(), P.ty.data(), P.tz.data()};
+    if (t == 0) {
+      for (auto* v : {&P.fx, &P.fy, &P.fz, &P.tx, &P.ty, &P.tz}) std::fill(v->begin(), v->end(), 0.0);
+    } else {
+      // its pairs name grains from the first i of its share on
+      const std::size_t g0 = c0 < c1 ? contacts.i[c0 * kChunk] : ng;
+      for (auto& v : s.sum) std::fill(v.begin() + static_cast<long>(g0), v.end(), 0.0);
+      sums = {s.sum[0].data(), s.sum[1].data(), s.sum[2].data(), s.sum[3].data(), s.sum[4].data(), s.sum[5].data()};
+    }
+    const bool store = store_pair_forces || t > 0;
+    for (std::size_t c = c0; c < c1; ++c) pipeline::evaluate_chunk(K, laws_, s, c, chunks_[c], sums, store);
+#pragma omp barrier
     if (kick)
-      gather_forces<true>(tau);
+      gather_forces<true>(tau, team_size);
     else
-      gather_forces<false>(tau);
+      gather_forces<false>(tau, team_size);
   }
-
   // Chunk results, combined in chunk order.
   virial_ = Sym3{};
   counts_ = InteractionCounts{};

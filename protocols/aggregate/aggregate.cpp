@@ -86,7 +86,7 @@ class Aggregate final : public Protocol {
                               " steps (" + num(cl.clusters) + " clusters; " + residuals(s, sc).text(tol_) +
                               "); raise max_steps or check the time step and damping");
       }
-      advance(ctx);
+      advance(ctx, (s.step + 1 - start_step_) % check_every_ == 0);
     }
     const auto& c = s.counts();
     std::ostringstream m;

@@ -117,7 +117,7 @@ class Compress final : public Protocol {
           }
           ctx.checkpoint_point(false);
         }
-        advance(ctx);
+        advance(ctx, (s.step + 1 - level_start_step_) % check_every_ == 0);
       }
       level_wall_ = wall0 + pace.seconds();
       write_row(t, s, sc, loading, k, Pstar, P);

@@ -19,10 +19,15 @@ inline std::string num(std::size_t x) { return num(static_cast<long long>(x)); }
 inline std::string num(int x) { return num(static_cast<long long>(x)); }
 
 /// One time step: time-step policy, then the integrator.
-inline void advance(RunContext& ctx) {
+/// One step.  `observed`: the state after it will be looked at (an
+/// equilibrium check, which may end the stage and write state files and a
+/// checkpoint), so the pair forces go to the store (System::store_pair_forces).
+inline void advance(RunContext& ctx, bool observed = true) {
   System& s = ctx.system();
+  s.store_pair_forces = observed;
   s.update_time_step();
   ctx.integrator().step(s);
+  s.store_pair_forces = true;
 }
 
 /// Mean pressure (σ_xx + σ_yy + σ_zz)/3 of a stress tensor.

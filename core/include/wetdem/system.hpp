@@ -68,6 +68,11 @@ struct TimeStepPolicy {
   static constexpr double kDtGrowth = 1.25;
 };
 
+namespace pipeline {  // private to the kernel (core/src/pair_pipeline.hpp)
+struct PackedPos;
+struct PackedKin;
+}  // namespace pipeline
+
 namespace detail {
 /// What the force loop keeps of one chunk of the store (internal).
 struct ChunkResult {
@@ -114,6 +119,16 @@ class System {
   /// bitwise the same forces (tests/test_determinism.cpp compares them).
   bool vector_path = true;
   static bool vector_path_compiled();
+  /// Whether the next force evaluations write each pair's force and torques
+  /// into the store (ContactStore::fx ... tjz, fn).  The grains' sums, the
+  /// virial, the counts and the pair flags (ContactStore::state) are made
+  /// either way; the per-pair forces are only for looking at (state files,
+  /// checkpoints, user code), and writing them costs a third of a step on
+  /// one thread (docs/performance.md).  With false, the store's per-pair
+  /// forces are unspecified until an evaluation made with true.  Protocols
+  /// set it false on the steps after which they do not look (compress,
+  /// aggregate: true on the step before each equilibrium check).
+  bool store_pair_forces = true;
   /// Grains are renumbered in spatial (cell-list) order every this many
   /// neighbour rebuilds, for cache locality (0 = never).  Stable ids are kept
   /// in Particles::id; indices are not stable across steps.
@@ -187,7 +202,7 @@ class System {
   struct Scratch;
   void evaluate(bool kick, double tau);
   template <bool Kick>
-  void gather_forces(double tau);
+  void gather_forces(double tau, int team);
   void spatial_sort();
   /// Gap (m) below which pairs are evaluated besides the laws' range: those
   /// that may touch within the next step (TimeStepPolicy).
@@ -203,6 +218,9 @@ class System {
   std::vector<bool> column_odd_;                // per store column: odd under i <-> j
   std::vector<std::unique_ptr<Scratch>> scratch_;
   std::vector<detail::ChunkResult> chunks_;      // per chunk of the store, combined in chunk order
+  std::vector<std::size_t> share_begin_;         // first chunk of each thread's share (evaluate)
+  std::vector<pipeline::PackedPos> packed_pos_;  // the grains packed for the vector path (pair_pipeline.hpp)
+  std::vector<pipeline::PackedKin> packed_kin_;
   // transposed index for the gather reduction: pairs where a grain is j
   std::vector<std::uint32_t> by_j_start_, by_j_pair_, by_i_start_;
   Sym3 virial_{};
