@@ -104,6 +104,40 @@ TEST(Determinism, TwoRunsGiveTheSameBits) {
   expect_identical(a, b);
 }
 
+/// The per-pair forces go to the store only on the steps that are looked at
+/// (System::store_pair_forces); on the others each thread keeps its grains'
+/// sums to itself and the threads after the first store only the pairs of the
+/// grains shared with an earlier thread.  None of it may change a bit: the
+/// grains, the cell and the history, on one, two and three threads, and the
+/// store's pair forces after a step that was looked at.
+TEST(Determinism, PairForcesStoredOnlyWhenLookedAtChangeNoBit) {
+  const int steps = 400;
+  auto run_looking_every = [&](System& s, int every) {
+    auto vv = test::make_verlet();
+    for (int k = 0; k < steps; ++k) {
+      s.store_pair_forces = every == 1 || k % every == every - 1 || k == steps - 1;
+      vv->step(s);
+    }
+  };
+  System a, b, c, d;
+  agitated_dense_system(a, 1);
+  agitated_dense_system(b, 1);
+  agitated_dense_system(c, 2);
+  agitated_dense_system(d, 3);
+  run_looking_every(a, 1);
+  for (System* s : {&b, &c, &d}) run_looking_every(*s, 7);
+  ASSERT_GT(a.neighbours.rebuilds(), 2);
+  for (System* s : {&b, &c, &d}) {
+    SCOPED_TRACE(std::to_string(s->threads) + " thread(s)");
+    expect_identical(a, *s);
+    const ContactStore &p = a.contacts, &q = s->contacts;
+    EXPECT_TRUE(same_bits(p.fx, q.fx) && same_bits(p.fy, q.fy) && same_bits(p.fz, q.fz) && same_bits(p.fn, q.fn))
+        << "pair forces differ";
+    EXPECT_TRUE(same_bits(p.tix, q.tix) && same_bits(p.tjz, q.tjz)) << "pair torques differ";
+    EXPECT_TRUE(p.state == q.state) << "pair flags differ";
+  }
+}
+
 /// The AVX-512 reach test and geometry (built with -march=native on a CPU
 /// that has them) and the portable phases must give the same bits, pair for
 /// pair: Hertz–Mindlin, damping and menisci beyond contact (reach > 0), on a

@@ -462,16 +462,28 @@ WETDEM_PHASE void store_state_avx512(const Kernel& K, const ChunkScratch& s, std
 }
 
 /// 4c, vector path: the pair forces and torques into the store, 8 pairs of
-/// the chunk at a time; the pairs out of reach get zeros.
-WETDEM_PHASE void store_forces_avx512(const Kernel& K, const ChunkScratch& s, std::size_t p0, std::size_t m) {
+/// the chunk at a time, of the pairs that name a grain whose first pair is
+/// before `before` (all: kStoreAll); the pairs out of reach get zeros.
+WETDEM_PHASE void store_forces_avx512(const Kernel& K, const ChunkScratch& s, std::size_t p0, std::size_t m,
+                                      std::uint32_t before) {
   double* const dst[10] = {K.Cfx + p0, K.Cfy + p0, K.Cfz + p0, K.Cfn + p0, K.Ctix + p0,
                            K.Ctiy + p0, K.Ctiz + p0, K.Ctjx + p0, K.Ctjy + p0, K.Ctjz + p0};
   const double* const src[10] = {s.Fx, s.Fy, s.Fz, s.fn, s.tix, s.tiy, s.tiz, s.tjx, s.tjy, s.tjz};
+  const std::uint32_t* ci = K.ci + p0;
+  const std::uint32_t* cj = K.cj + p0;
   std::size_t o = 0;
   for (std::size_t q = 0; q < m; q += 8) {
-    const __mmask8 k = s.kmask[q / 8], v = valid_lanes(q, m);
-    for (int a = 0; a < 10; ++a)
-      _mm512_mask_storeu_pd(dst[a] + q, v, _mm512_maskz_expand_pd(k, _mm512_loadu_pd(src[a] + o)));
+    const __mmask8 k = s.kmask[q / 8];
+    __mmask8 v = valid_lanes(q, m);
+    if (before != kStoreAll) {
+      unsigned need = 0;
+      for (unsigned l = 0; l < 8; ++l)
+        if (v & (1u << l)) need |= unsigned(K.first_pair[ci[q + l]] < before || K.first_pair[cj[q + l]] < before) << l;
+      v = static_cast<__mmask8>(need);
+    }
+    if (v)
+      for (int a = 0; a < 10; ++a)
+        _mm512_mask_storeu_pd(dst[a] + q, v, _mm512_maskz_expand_pd(k, _mm512_loadu_pd(src[a] + o)));
     o += static_cast<std::size_t>(__builtin_popcount(k));
   }
 }
@@ -482,8 +494,8 @@ WETDEM_PHASE void store_state(const Kernel& K, const ChunkScratch& s, std::size_
   for (std::size_t k = 0; k < n; ++k) K.state[s.pair[k]] = static_cast<std::uint8_t>(s.flags[k]);
 }
 
-/// 4c. The pair forces and torques into the store; the pairs out of reach get
-/// zeros.
+/// 4c. The pair forces and torques into the store (all the chunk's pairs:
+/// the portable path does not select); the pairs out of reach get zeros.
 WETDEM_PHASE void store_forces(const Kernel& K, const ChunkScratch& s, std::size_t p0, std::size_t m, std::size_t n) {
   double* const dst[10] = {K.Cfx, K.Cfy, K.Cfz, K.Cfn, K.Ctix, K.Ctiy, K.Ctiz, K.Ctjx, K.Ctjy, K.Ctjz};
   const double* const src[10] = {s.Fx, s.Fy, s.Fz, s.fn, s.tix, s.tiy, s.tiz, s.tjx, s.tjy, s.tjz};
@@ -495,72 +507,75 @@ WETDEM_PHASE void store_forces(const Kernel& K, const ChunkScratch& s, std::size
   }
 }
 
-/// 4d. The virial and the largest overlap, in pair order.
-WETDEM_PHASE void virial_and_overlap(const ChunkScratch& s, std::size_t n, Sym3& virial, double& omax,
-                                     std::uint32_t& opair) {
+/// 4d. The virial, the largest overlap and the grains' sums, in pair order.
+/// Sums: force on j +F, on i −F; torques t_j, t_i.  The batch is sorted by
+/// i, so grain i's sum is carried in registers along its run of pairs (j > i
+/// never names the grain being carried).  One loop: the virial's chain of
+/// additions and the grains' loads and stores overlap.
+WETDEM_PHASE void virial_and_sums(const GrainSums& G, const ChunkScratch& s, std::size_t n, Sym3& virial,
+                                  double& omax, std::uint32_t& opair) {
   const std::uint32_t* __restrict bpair = s.pair;
+  const std::uint32_t* __restrict bi = s.i;
+  const std::uint32_t* __restrict bj = s.j;
   const double* __restrict Fx = s.Fx;
   const double* __restrict Fy = s.Fy;
   const double* __restrict Fz = s.Fz;
+  const double* __restrict tix = s.tix;
+  const double* __restrict tiy = s.tiy;
+  const double* __restrict tiz = s.tiz;
+  const double* __restrict tjx = s.tjx;
+  const double* __restrict tjy = s.tjy;
+  const double* __restrict tjz = s.tjz;
   const double* __restrict bx = s.bx;
   const double* __restrict by = s.by;
   const double* __restrict bz = s.bz;
   const double* __restrict ov = s.ov;
-  double v0 = 0, v1 = 0, v2 = 0, v3 = 0, v4 = 0, v5 = 0, om = 0.0;
-  std::uint32_t op = 0;
-  for (std::size_t k = 0; k < n; ++k) {
-    v0 += Fx[k] * bx[k];
-    v1 += Fy[k] * by[k];
-    v2 += Fz[k] * bz[k];
-    v3 += 0.5 * (Fy[k] * bz[k] + Fz[k] * by[k]);  // symmetric part: F ⊗ r is symmetric only at equilibrium
-    v4 += 0.5 * (Fx[k] * bz[k] + Fz[k] * bx[k]);
-    v5 += 0.5 * (Fx[k] * by[k] + Fy[k] * bx[k]);
-    if (ov[k] > om) {
-      om = ov[k];
-      op = bpair[k];
-    }
-  }
-  virial = {v0, v1, v2, v3, v4, v5};
-  omax = om;
-  opair = op;
-}
-
-/// 4e. The batch's pair results added to the grains' sums, in pair order:
-/// force on j +F, on i −F; torques t_j, t_i.  The batch is sorted by i, so
-/// grain i's sum is carried in registers along its run of pairs (j > i never
-/// names the grain being carried).
-WETDEM_PHASE void scatter_to_grains(const GrainSums& G, const ChunkScratch& s, std::size_t n) {
-  if (n == 0) return;
   double* __restrict Pfx = G.fx;
   double* __restrict Pfy = G.fy;
   double* __restrict Pfz = G.fz;
   double* __restrict Ptx = G.tx;
   double* __restrict Pty = G.ty;
   double* __restrict Ptz = G.tz;
-  std::uint32_t a = s.i[0];
-  double fx = Pfx[a], fy = Pfy[a], fz = Pfz[a], tx = Ptx[a], ty = Pty[a], tz = Ptz[a];
+  double v0 = 0, v1 = 0, v2 = 0, v3 = 0, v4 = 0, v5 = 0, om = 0.0;
+  std::uint32_t op = 0;
+  std::uint32_t a = n > 0 ? bi[0] : 0;
+  double fx = 0, fy = 0, fz = 0, tx = 0, ty = 0, tz = 0;
+  if (n > 0) fx = Pfx[a], fy = Pfy[a], fz = Pfz[a], tx = Ptx[a], ty = Pty[a], tz = Ptz[a];
   for (std::size_t k = 0; k < n; ++k) {
-    const std::uint32_t ak = s.i[k], b = s.j[k];
+    const double Fxk = Fx[k], Fyk = Fy[k], Fzk = Fz[k];
+    v0 += Fxk * bx[k];
+    v1 += Fyk * by[k];
+    v2 += Fzk * bz[k];
+    v3 += 0.5 * (Fyk * bz[k] + Fzk * by[k]);  // symmetric part: F ⊗ r is symmetric only at equilibrium
+    v4 += 0.5 * (Fxk * bz[k] + Fzk * bx[k]);
+    v5 += 0.5 * (Fxk * by[k] + Fyk * bx[k]);
+    if (ov[k] > om) {
+      om = ov[k];
+      op = bpair[k];
+    }
+    const std::uint32_t ak = bi[k], b = bj[k];
     if (ak != a) {
       Pfx[a] = fx; Pfy[a] = fy; Pfz[a] = fz; Ptx[a] = tx; Pty[a] = ty; Ptz[a] = tz;
       a = ak;
       fx = Pfx[a]; fy = Pfy[a]; fz = Pfz[a]; tx = Ptx[a]; ty = Pty[a]; tz = Ptz[a];
     }
-    const double Fx = s.Fx[k], Fy = s.Fy[k], Fz = s.Fz[k];
-    Pfx[b] += Fx;
-    Pfy[b] += Fy;
-    Pfz[b] += Fz;
-    Ptx[b] += s.tjx[k];
-    Pty[b] += s.tjy[k];
-    Ptz[b] += s.tjz[k];
-    fx -= Fx;
-    fy -= Fy;
-    fz -= Fz;
-    tx += s.tix[k];
-    ty += s.tiy[k];
-    tz += s.tiz[k];
+    Pfx[b] += Fxk;
+    Pfy[b] += Fyk;
+    Pfz[b] += Fzk;
+    Ptx[b] += tjx[k];
+    Pty[b] += tjy[k];
+    Ptz[b] += tjz[k];
+    fx -= Fxk;
+    fy -= Fyk;
+    fz -= Fzk;
+    tx += tix[k];
+    ty += tiy[k];
+    tz += tiz[k];
   }
-  Pfx[a] = fx; Pfy[a] = fy; Pfz[a] = fz; Ptx[a] = tx; Pty[a] = ty; Ptz[a] = tz;
+  if (n > 0) Pfx[a] = fx, Pfy[a] = fy, Pfz[a] = fz, Ptx[a] = tx, Pty[a] = ty, Ptz[a] = tz;
+  virial = {v0, v1, v2, v3, v4, v5};
+  omax = om;
+  opair = op;
 }
 
 /// Statistics of one chunk.
@@ -642,7 +657,7 @@ WETDEM_PHASE ChunkStats pair_results(ChunkScratch& s, std::size_t n) {
 
 /// One chunk: reach, batch, laws, results (see wetdem/system.hpp).
 void evaluate_chunk(const Kernel& K, const std::vector<LawSlot>& laws, ChunkScratch& cs, std::size_t chunk,
-                    detail::ChunkResult& out, const GrainSums& sums, bool store) {
+                    detail::ChunkResult& out, const GrainSums& sums, std::uint32_t store_before) {
   const std::size_t p0 = chunk * kChunk;
   const std::size_t m = std::min(kChunk, K.npairs - p0);
   std::size_t n;
@@ -689,15 +704,14 @@ void evaluate_chunk(const Kernel& K, const std::vector<LawSlot>& laws, ChunkScra
 #if WETDEM_AVX512
   if (K.vector_path) {
     store_state_avx512(K, cs, p0, m);
-    if (store) store_forces_avx512(K, cs, p0, m);
+    if (store_before > 0) store_forces_avx512(K, cs, p0, m, store_before);
   } else
 #endif
   {
     store_state(K, cs, n);
-    if (store) store_forces(K, cs, p0, m, n);
+    if (store_before > 0) store_forces(K, cs, p0, m, n);
   }
-  virial_and_overlap(cs, n, out.virial, out.omax, out.opair);
-  scatter_to_grains(sums, cs, n);
+  virial_and_sums(sums, cs, n, out.virial, out.omax, out.opair);
   out.counts = {st.touching, st.distant, st.sliding, n};
   out.kmax = st.kmax;
 }

@@ -29,6 +29,7 @@ struct Kernel {
   // store: identity, state, history, results
   const std::uint32_t *ci, *cj;
   const std::int8_t *shx, *shy, *shz;
+  const std::uint32_t* first_pair;  // per grain: its first pair (by index), or kStoreAll
   std::uint8_t* state;
   double* const* hist;
   std::size_t ncol, npairs;
@@ -86,18 +87,23 @@ struct alignas(64) PackedKin {
 /// Grains [g0, g1) into the packed copies.
 void pack_grains(const Particles& P, PackedPos* pos, PackedKin* kin, std::size_t g0, std::size_t g1);
 
-/// Force and torque sums of the grains, one thread's (scatter_to_grains).
+/// Force and torque sums of the grains, one thread's (virial_and_sums).
 struct GrainSums {
   double *fx, *fy, *fz, *tx, *ty, *tz;
 };
 
+/// store_before of evaluate_chunk: every pair.
+inline constexpr std::uint32_t kStoreAll = 0xffffffffu;
+
 /// Reach, batch, laws and results of chunk `chunk` of the store.  The pair
 /// results are added to `sums`, pair by pair in pair order (each thread runs
 /// its chunks in chunk order: its sums are left folds in pair order,
-/// System::evaluate).  With `store`, they also go into the store (the pairs
-/// out of reach get zeros).
+/// System::evaluate).  They also go into the store for the pairs that name a
+/// grain whose first pair is before `store_before` (kStoreAll: every pair; 0:
+/// none), the pairs out of reach with zeros; the portable path stores every
+/// pair when store_before > 0.
 void evaluate_chunk(const Kernel& K, const std::vector<LawSlot>& laws, ChunkScratch& cs, std::size_t chunk,
-                    detail::ChunkResult& out, const GrainSums& sums, bool store);
+                    detail::ChunkResult& out, const GrainSums& sums, std::uint32_t store_before);
 
 /// Whether the AVX-512 phases were compiled in (the build machine has AVX-512).
 bool vector_path_compiled();

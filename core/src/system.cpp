@@ -21,13 +21,27 @@ using pipeline::HistColumn;
 using pipeline::kChunk;
 using pipeline::Kernel;
 
-/// The share of the chunks the first thread of a team takes, relative to an
-/// equal share (the others also write their pair results into the store).
-constexpr double kFirstShare = 1.05;
-/// The range of the grains the first thread takes in the gather, relative
-/// to an equal range (the later grains have more to gather).
-constexpr double kFirstGather = 1.05;
+namespace {
 
+/// Start of part u of [0, total) cut into `team` contiguous parts in
+/// proportion to the weights w[0 .. team).
+std::size_t split(std::size_t total, const std::vector<double>& w, int team, int u) {
+  if (u <= 0) return 0;
+  if (u >= team) return total;
+  double below = 0.0, all = 0.0;
+  for (int v = 0; v < team; ++v) (v < u ? below : all) += w[static_cast<std::size_t>(v)];
+  all += below;
+  return std::min(total, static_cast<std::size_t>(static_cast<double>(total) * below / all + 0.5));
+}
+
+/// The work rate of a thread, smoothed over the steps (the weights of split()).
+void update_rate(double& rate, double units, double seconds) {
+  if (!(units > 0.0 && seconds > 0.0)) return;
+  const double r = units / seconds;
+  rate = rate > 0.0 ? 0.9 * rate + 0.1 * r : r;
+}
+
+}  // namespace
 
 struct System::Scratch : ChunkScratch {
   Scratch() {
@@ -183,37 +197,25 @@ void System::gather_forces(double tau, int team) {
     while (t + 1 < team && c >= share[t + 1]) ++t;
     return t;
   };
-  // Contiguous ranges of grains; the grains that continue are mostly in the
-  // later ones (the ends of the shares, and the last grains, partners of the
-  // first ones across the periodic boundary), so the first thread takes
-  // kFirstGather of an equal range.
+  // Equal contiguous ranges of grains, as in the packing and in the
+  // integrator's grain loops, so that each grain's lines stay with one core.
 #ifdef _OPENMP
   const int t = omp_in_parallel() ? omp_get_thread_num() : 0;
 #else
   const int t = 0;
 #endif
-  auto grain_begin = [&](int u) -> long {
-    if (u <= 0) return 0;
-    if (u >= team) return n;
-    const double first = kFirstGather * static_cast<double>(n) / team;
-    return static_cast<long>(first + (static_cast<double>(n) - first) * (u - 1) / (team - 1) + 0.5);
-  };
-  const long g_end = grain_begin(t + 1);
-  for (long g = grain_begin(t); g < g_end; ++g) {
+  const long g_begin = n * t / team, g_end = n * (t + 1) / team;
+  for (long g = g_begin; g < g_end; ++g) {
     const std::uint32_t j0 = jstart[g], j1 = jstart[g + 1], i0 = istart[g], i1 = istart[g + 1];
     if (j0 == j1 && i0 == i1) {  // no pair: zero force
+      Pfx[g] = Pfy[g] = Pfz[g] = Ptx[g] = Pty[g] = Ptz[g] = 0.0;
       if constexpr (Kick) kick_grain(ga, g, tau, e0, e1, e2, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
       continue;
     }
     const int first = thread_of(j0 < j1 ? jpair[j0] : i0);
     const int last = thread_of(i0 < i1 ? i1 - 1 : jpair[j1 - 1]);
-    double fx, fy, fz, tx, ty, tz;
-    if (first == 0) {
-      fx = Pfx[g]; fy = Pfy[g]; fz = Pfz[g]; tx = Ptx[g]; ty = Pty[g]; tz = Ptz[g];
-    } else {
-      const Scratch& o = *scratch_[static_cast<std::size_t>(first)];
-      fx = o.sum[0][g]; fy = o.sum[1][g]; fz = o.sum[2][g]; tx = o.sum[3][g]; ty = o.sum[4][g]; tz = o.sum[5][g];
-    }
+    const Scratch& o = *scratch_[static_cast<std::size_t>(first)];
+    double fx = o.sum[0][g], fy = o.sum[1][g], fz = o.sum[2][g], tx = o.sum[3][g], ty = o.sum[4][g], tz = o.sum[5][g];
     if (last != first) {  // continued with the pairs after the first thread's share
       const std::uint32_t q1 = static_cast<std::uint32_t>(std::min(C.size(), share[first + 1] * kChunk));
       std::uint32_t q = j0;
@@ -340,6 +342,12 @@ void System::rebuild_pair_indices() {
     by_j_pair_.resize(m);
     std::vector<std::uint32_t> fill(by_j_start_.begin(), by_j_start_.end() - 1);
     for (std::size_t p = 0; p < m; ++p) by_j_pair_[fill[contacts.j[p]]++] = static_cast<std::uint32_t>(p);
+    // each grain's first pair: where it is j (those come first), else where it is i
+    first_pair_.resize(std::max<std::size_t>(n, 1));
+    for (std::size_t g = 0; g < n; ++g)
+      first_pair_[g] = by_j_start_[g] < by_j_start_[g + 1]   ? by_j_pair_[by_j_start_[g]]
+                       : by_i_start_[g] < by_i_start_[g + 1] ? by_i_start_[g]
+                                                             : pipeline::kStoreAll;
 }
 
 void System::compute_forces() { evaluate(false, 0.0); }
@@ -378,7 +386,7 @@ void System::evaluate(bool kick, double tau) {
   packed_kin_.resize(std::max<std::size_t>(P.size(), 1));
   const Kernel K{P.sx.data(), P.sy.data(), P.sz.data(), P.radius.data(), P.mass.data(),
                  P.vx.data(), P.vy.data(), P.vz.data(), P.wx.data(), P.wy.data(), P.wz.data(),
-                 C.i.data(), C.j.data(), C.shx.data(), C.shy.data(), C.shz.data(), C.state.data(),
+                 C.i.data(), C.j.data(), C.shx.data(), C.shy.data(), C.shz.data(), first_pair_.data(), C.state.data(),
                  hist_cols_.data(), ncol, C.size(),
                  C.fx.data(), C.fy.data(), C.fz.data(), C.fn.data(), C.tix.data(), C.tiy.data(), C.tiz.data(),
                  C.tjx.data(), C.tjy.data(), C.tjz.data(),
@@ -397,9 +405,13 @@ void System::evaluate(bool kick, double tau) {
   // the others, read back from the store (gather_forces).  So every sum is
   // the same fold whatever the number of threads.
   const std::size_t ng = P.size();
-  for (int t = 1; t < nt; ++t)
+  for (int t = nt > 1 ? 0 : 1; t < nt; ++t)
     for (auto& v : scratch_[static_cast<std::size_t>(t)]->sum) v.resize(ng);
   share_begin_.assign(static_cast<std::size_t>(nt) + 1, nchunks);
+  if (chunk_rate_.size() != static_cast<std::size_t>(nt)) {  // equal shares to start with
+    chunk_rate_.assign(static_cast<std::size_t>(nt), 1.0);
+  }
+  chunk_seconds_.assign(static_cast<std::size_t>(nt), 0.0);
   const bool pack = K.vector_path;
   int team_size = 1;
 #pragma omp parallel num_threads(nt) if (nt > 1)
@@ -414,19 +426,20 @@ void System::evaluate(bool kick, double tau) {
       pipeline::pack_grains(P, packed_pos_.data(), packed_kin_.data(), ng * t / team, ng * (t + 1) / team);
 #pragma omp barrier
     }
-    // shares: the threads after the first also store their pair results, so
-    // the first takes kFirstShare of an equal share more
-    auto begin = [&](int u) -> std::size_t {
-      if (u <= 0) return 0;
-      if (u >= team) return nchunks;
-      const double first = kFirstShare * static_cast<double>(nchunks) / team;
-      return static_cast<std::size_t>(first + (static_cast<double>(nchunks) - first) * (u - 1) / (team - 1) + 0.5);
-    };
-    const std::size_t c0 = begin(t), c1 = begin(t + 1);
+    // shares in proportion to the threads' measured rates (the threads after
+    // the first also store pair results; the cores of a shared host are not
+    // equally fast): the sums do not depend on the shares
+    const std::size_t c0 = split(nchunks, chunk_rate_, team, t), c1 = split(nchunks, chunk_rate_, team, t + 1);
+#ifdef _OPENMP
+    const double w0 = omp_get_wtime();
+#endif
     share_begin_[static_cast<std::size_t>(t)] = c0;
     if (t == 0) team_size = team;
+    // one thread: the sums are the grains' force and torque arrays; a team:
+    // each thread's own (in its cache), the grains' arrays written by the
+    // gather, each by the thread of its range
     pipeline::GrainSums sums{P.fx.data(), P.fy.data(), P.fz.data(), P.tx.data(), P.ty.data(), P.tz.data()};
-    if (t == 0) {
+    if (team == 1) {
       for (auto* v : {&P.fx, &P.fy, &P.fz, &P.tx, &P.ty, &P.tz}) std::fill(v->begin(), v->end(), 0.0);
     } else {
       // its pairs name grains from the first i of its share on
@@ -434,14 +447,27 @@ void System::evaluate(bool kick, double tau) {
       for (auto& v : s.sum) std::fill(v.begin() + static_cast<long>(g0), v.end(), 0.0);
       sums = {s.sum[0].data(), s.sum[1].data(), s.sum[2].data(), s.sum[3].data(), s.sum[4].data(), s.sum[5].data()};
     }
-    const bool store = store_pair_forces || t > 0;
-    for (std::size_t c = c0; c < c1; ++c) pipeline::evaluate_chunk(K, laws_, s, c, chunks_[c], sums, store);
+    // the store gets every pair when looked at; else, from the threads after
+    // the first, the pairs of the grains that continue (their first pair is
+    // in an earlier share): gather_forces reads those back
+    const std::uint32_t store_before = store_pair_forces ? pipeline::kStoreAll
+                                       : t > 0           ? static_cast<std::uint32_t>(c0 * kChunk)
+                                                         : 0u;
+    for (std::size_t c = c0; c < c1; ++c) pipeline::evaluate_chunk(K, laws_, s, c, chunks_[c], sums, store_before);
+#ifdef _OPENMP
+    chunk_seconds_[static_cast<std::size_t>(t)] = omp_get_wtime() - w0;
+#endif
 #pragma omp barrier
     if (kick)
       gather_forces<true>(tau, team_size);
     else
       gather_forces<false>(tau, team_size);
   }
+  if (team_size > 1)
+    for (int t = 0; t < team_size; ++t) {
+      const std::size_t u = static_cast<std::size_t>(t);
+      update_rate(chunk_rate_[u], static_cast<double>(share_begin_[u + 1] - share_begin_[u]), chunk_seconds_[u]);
+    }
   // Chunk results, combined in chunk order.
   virial_ = Sym3{};
   counts_ = InteractionCounts{};

@@ -219,10 +219,13 @@ class System {
   std::vector<std::unique_ptr<Scratch>> scratch_;
   std::vector<detail::ChunkResult> chunks_;      // per chunk of the store, combined in chunk order
   std::vector<std::size_t> share_begin_;         // first chunk of each thread's share (evaluate)
+  std::vector<double> chunk_rate_;                // per thread: chunks per second (smoothed)
+  std::vector<double> chunk_seconds_;             // per thread: time in its chunks, this evaluation
   std::vector<pipeline::PackedPos> packed_pos_;  // the grains packed for the vector path (pair_pipeline.hpp)
   std::vector<pipeline::PackedKin> packed_kin_;
   // transposed index for the gather reduction: pairs where a grain is j
   std::vector<std::uint32_t> by_j_start_, by_j_pair_, by_i_start_;
+  std::vector<std::uint32_t> first_pair_;        // per grain: its first pair (evaluate's store selection)
   Sym3 virial_{};
   InteractionCounts counts_{};
   double max_k_over_m_ = 0.0;
