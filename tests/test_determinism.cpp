@@ -119,16 +119,18 @@ TEST(Determinism, PairForcesStoredOnlyWhenLookedAtChangeNoBit) {
       vv->step(s);
     }
   };
-  System a, b, c, d;
+  System a, b, c, d, e;
   agitated_dense_system(a, 1);
   agitated_dense_system(b, 1);
   agitated_dense_system(c, 2);
   agitated_dense_system(d, 3);
+  agitated_dense_system(e, 2);
+  c.select_store_bytes = d.select_store_bytes = 0;  // the selected store (large systems) here too
   run_looking_every(a, 1);
-  for (System* s : {&b, &c, &d}) run_looking_every(*s, 7);
+  for (System* s : {&b, &c, &d, &e}) run_looking_every(*s, 7);
   ASSERT_GT(a.neighbours.rebuilds(), 2);
-  for (System* s : {&b, &c, &d}) {
-    SCOPED_TRACE(std::to_string(s->threads) + " thread(s)");
+  for (System* s : {&b, &c, &d, &e}) {
+    SCOPED_TRACE(std::to_string(s->threads) + " thread(s), select_store_bytes " + std::to_string(s->select_store_bytes));
     expect_identical(a, *s);
     const ContactStore &p = a.contacts, &q = s->contacts;
     EXPECT_TRUE(same_bits(p.fx, q.fx) && same_bits(p.fy, q.fy) && same_bits(p.fz, q.fz) && same_bits(p.fn, q.fn))

@@ -475,11 +475,13 @@ WETDEM_PHASE void store_forces_avx512(const Kernel& K, const ChunkScratch& s, st
   for (std::size_t q = 0; q < m; q += 8) {
     const __mmask8 k = s.kmask[q / 8];
     __mmask8 v = valid_lanes(q, m);
-    if (before != kStoreAll) {
-      unsigned need = 0;
-      for (unsigned l = 0; l < 8; ++l)
-        if (v & (1u << l)) need |= unsigned(K.first_pair[ci[q + l]] < before || K.first_pair[cj[q + l]] < before) << l;
-      v = static_cast<__mmask8>(need);
+    if (before != kStoreAll) {  // the pairs that name a grain whose first pair is before `before`
+      const __m256i b = _mm256_set1_epi32(static_cast<int>(before)), zero = _mm256_setzero_si256();
+      const __m256i fi = _mm256_mmask_i32gather_epi32(zero, v, _mm256_maskz_loadu_epi32(v, ci + q),
+                                                      reinterpret_cast<const int*>(K.first_pair), 4);
+      const __m256i fj = _mm256_mmask_i32gather_epi32(zero, v, _mm256_maskz_loadu_epi32(v, cj + q),
+                                                      reinterpret_cast<const int*>(K.first_pair), 4);
+      v = _mm256_mask_cmplt_epu32_mask(v, fi, b) | _mm256_mask_cmplt_epu32_mask(v, fj, b);
     }
     if (v)
       for (int a = 0; a < 10; ++a)

@@ -413,6 +413,7 @@ void System::evaluate(bool kick, double tau) {
   }
   chunk_seconds_.assign(static_cast<std::size_t>(nt), 0.0);
   const bool pack = K.vector_path;
+  const bool select_store = 10 * sizeof(double) * contacts.size() > select_store_bytes;
   int team_size = 1;
 #pragma omp parallel num_threads(nt) if (nt > 1)
   {
@@ -449,10 +450,12 @@ void System::evaluate(bool kick, double tau) {
     }
     // the store gets every pair when looked at; else, from the threads after
     // the first, the pairs of the grains that continue (their first pair is
-    // in an earlier share): gather_forces reads those back
+    // in an earlier share), which gather_forces reads back — all their pairs
+    // while the store's forces fit in a cache (selecting costs more there)
     const std::uint32_t store_before = store_pair_forces ? pipeline::kStoreAll
-                                       : t > 0           ? static_cast<std::uint32_t>(c0 * kChunk)
-                                                         : 0u;
+                                       : t == 0          ? 0u
+                                       : select_store    ? static_cast<std::uint32_t>(c0 * kChunk)
+                                                         : pipeline::kStoreAll;
     for (std::size_t c = c0; c < c1; ++c) pipeline::evaluate_chunk(K, laws_, s, c, chunks_[c], sums, store_before);
 #ifdef _OPENMP
     chunk_seconds_[static_cast<std::size_t>(t)] = omp_get_wtime() - w0;

@@ -129,6 +129,13 @@ class System {
   /// set it false on the steps after which they do not look (compress,
   /// aggregate: true on the step before each equilibrium check).
   bool store_pair_forces = true;
+  /// On the steps not looked at, the threads after the first store only the
+  /// pairs the gather reads back (those of the grains shared with an earlier
+  /// thread) when the store's pair forces exceed this many bytes, all their
+  /// pairs below (faster while they fit in a cache: bench_step at N = 4000,
+  /// 1.5 MB, two threads: 10 % faster storing all; N = 32000, 12 MB: 7 %
+  /// faster selecting).  A speed setting: no bit depends on it.
+  std::size_t select_store_bytes = std::size_t(4) << 20;
   /// Grains are renumbered in spatial (cell-list) order every this many
   /// neighbour rebuilds, for cache locality (0 = never).  Stable ids are kept
   /// in Particles::id; indices are not stable across steps.
