@@ -53,8 +53,8 @@ struct System::Scratch : ChunkScratch {
     b.fn_elastic = fn_elastic; b.kn = kn; b.k_step = k_step; b.fn = fn; b.ftx = ftx; b.fty = fty; b.ftz = ftz;
     b.mx = mx; b.my = my; b.mz = mz; b.flags = flags;
   }
-  /// A thread's own force and torque sums of the grains (threads after the
-  /// first; sized when the number of grains changes, not per step).
+  /// A thread's own force and torque sums of the grains (in a team of
+  /// threads; sized when the number of grains changes, not per step).
   std::vector<double> sum[6];
   /// Sizes the history buffers for the composition (once, not per step).
   void configure(const std::vector<LawSlot>& laws, std::size_t ncol) {
@@ -396,14 +396,14 @@ void System::evaluate(bool kick, double tau) {
                  vector_path && vector_path_compiled()};
   // One team for the whole evaluation.  Thread t evaluates the chunks
   // [c_t, c_t+1) (fixed chunk boundaries, contiguous shares, in chunk order)
-  // and adds their pair results to its own sums of the grains (thread 0: the
-  // grains' force and torque arrays): for a grain whose pairs all belong to
-  // one thread, that sum is the left fold over its pairs in pair order, the
-  // grain's force.  The threads after the first also leave their pair
+  // and adds their pair results to its own sums of the grains (one thread:
+  // the grains' force and torque arrays): for a grain whose pairs all belong
+  // to one thread, that sum is the left fold over its pairs in pair order,
+  // the grain's force.  The threads after the first also leave their pair
   // results in the store; after the barrier, a grain whose pairs belong to
   // several threads continues the sum of the first of them with its pairs of
   // the others, read back from the store (gather_forces).  So every sum is
-  // the same fold whatever the number of threads.
+  // the same fold whatever the number of threads and the shares.
   const std::size_t ng = P.size();
   for (int t = nt > 1 ? 0 : 1; t < nt; ++t)
     for (auto& v : scratch_[static_cast<std::size_t>(t)]->sum) v.resize(ng);

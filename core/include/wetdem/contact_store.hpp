@@ -6,8 +6,11 @@
 //   * the periodic image shift of j relative to i (valid until the next rebuild),
 //   * named history columns declared by the laws (double precision, zero for a
 //     new pair), carried across rebuilds by an O(N) merge of the sorted lists,
-//   * the results of the last force evaluation (force on j, normal force,
-//     torques, flags), used for the reduction, for outputs and statistics.
+//   * the results of the force evaluation (force on j, normal force,
+//     torques, flags), for outputs and statistics: the flags of the last
+//     one; the forces and torques of the last one made with
+//     System::store_pair_forces (the protocols ask for them on the steps
+//     they look at).  The kernel sums the grains' forces without them.
 #pragma once
 #include <cstddef>
 #include <cstdint>
@@ -53,7 +56,7 @@ class ContactStore {
   std::vector<std::vector<double>> history;
   std::vector<std::string> names;
 
-  // -- results of the last force evaluation --
+  // -- results of the force evaluation (see the top of this file) --
   std::vector<std::uint8_t> state;       ///< ContactFlag bits (kInRange, kTouching, kDistant, ...)
   std::vector<double> fx, fy, fz;        ///< force exerted by i on j (N)
   std::vector<double> fn;                ///< total normal force (N, repulsive > 0)
