@@ -28,10 +28,14 @@ namespace {
 std::size_t split(std::size_t total, const std::vector<double>& w, int team, int u) {
   if (u <= 0) return 0;
   if (u >= team) return total;
+  // prefix sums in one fixed order: below(u) never decreases with u, nor
+  // does the rounded result, so the parts never overlap
   double below = 0.0, all = 0.0;
-  for (int v = 0; v < team; ++v) (v < u ? below : all) += w[static_cast<std::size_t>(v)];
-  all += below;
-  return std::min(total, static_cast<std::size_t>(static_cast<double>(total) * below / all + 0.5));
+  for (int v = 0; v < team; ++v) {
+    if (v == u) below = all;
+    all += w[static_cast<std::size_t>(v)];
+  }
+  return std::min(total, static_cast<std::size_t>(static_cast<double>(total) * (below / all) + 0.5));
 }
 
 /// The work rate of a thread, smoothed over the steps (the weights of split()).

@@ -24,10 +24,13 @@ inline std::string num(int x) { return num(static_cast<long long>(x)); }
 /// checkpoint), so the pair forces go to the store (System::store_pair_forces).
 inline void advance(RunContext& ctx, bool observed = true) {
   System& s = ctx.system();
+  struct Restore {  // back to the default, also when the step throws
+    System& s;
+    ~Restore() { s.store_pair_forces = true; }
+  } restore{s};
   s.store_pair_forces = observed;
   s.update_time_step();
   ctx.integrator().step(s);
-  s.store_pair_forces = true;
 }
 
 /// Mean pressure (σ_xx + σ_yy + σ_zz)/3 of a stress tensor.

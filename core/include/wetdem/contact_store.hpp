@@ -7,10 +7,12 @@
 //   * named history columns declared by the laws (double precision, zero for a
 //     new pair), carried across rebuilds by an O(N) merge of the sorted lists,
 //   * the results of the force evaluation (force on j, normal force,
-//     torques, flags), for outputs and statistics: the flags of the last
-//     one; the forces and torques of the last one made with
-//     System::store_pair_forces (the protocols ask for them on the steps
-//     they look at).  The kernel sums the grains' forces without them.
+//     torques, flags), for outputs and statistics: the flags always of the
+//     last one; the forces and torques of the last one if it was made with
+//     System::store_pair_forces, else unspecified (a mix of zeros and older
+//     values) until the next one made with it — the protocols ask for them
+//     on the steps they look at.  The kernel sums the grains' forces
+//     without them.
 #pragma once
 #include <cstddef>
 #include <cstdint>
