@@ -5,10 +5,14 @@
 //   1. neighbour maintenance (rebuild when the criterion of neighbour.hpp says so);
 //   2. for each fixed chunk of the store: the pairs within reach are gathered
 //      into a ContactBatch, every law is called once on it, and the resulting
-//      pair forces, torques and the chunk's virial are written per pair;
-//   3. per-grain forces and torques are reduced in a fixed order (the order of
-//      the pairs in the store), so the result is bitwise the same for any
-//      number of threads; chunk virials are summed in chunk order.
+//      pair forces and torques are added to the grains' sums, pair by pair in
+//      the order of the store (and written into the store when asked for:
+//      store_pair_forces); each chunk makes its virial;
+//   3. with several threads, each sums its share of the chunks and the
+//      grains shared between shares continue the sum of the first (from the
+//      pair forces the later threads leave in the store), so every grain's
+//      force is the same fold in pair order and the result is bitwise the
+//      same for any number of threads; chunk virials are summed in chunk order.
 // The kernel knows no specific law and no protocol.
 #pragma once
 #include <array>
@@ -230,7 +234,7 @@ class System {
   std::vector<double> chunk_seconds_;             // per thread: time in its chunks, this evaluation
   std::vector<pipeline::PackedPos> packed_pos_;  // the grains packed for the vector path (pair_pipeline.hpp)
   std::vector<pipeline::PackedKin> packed_kin_;
-  // transposed index for the gather reduction: pairs where a grain is j
+  // transposed index (pairs where a grain is j) and CSR of the pairs by i, for the continued sums
   std::vector<std::uint32_t> by_j_start_, by_j_pair_, by_i_start_;
   std::vector<std::uint32_t> first_pair_;        // per grain: its first pair (evaluate's store selection)
   Sym3 virial_{};
