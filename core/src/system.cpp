@@ -216,7 +216,7 @@ void System::gather_forces(double tau, int team) {
       if constexpr (Kick) kick_grain(ga, g, tau, e0, e1, e2, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
       continue;
     }
-    const int first = thread_of(j0 < j1 ? jpair[j0] : i0);
+    const int first = thread_of(first_pair_[g]);
     const int last = thread_of(i0 < i1 ? i1 - 1 : jpair[j1 - 1]);
     const Scratch& o = *scratch_[static_cast<std::size_t>(first)];
     double fx = o.sum[0][g], fy = o.sum[1][g], fz = o.sum[2][g], tx = o.sum[3][g], ty = o.sum[4][g], tz = o.sum[5][g];
