@@ -201,15 +201,16 @@ void System::gather_forces(double tau, int team) {
     while (t + 1 < team && c >= share[t + 1]) ++t;
     return t;
   };
-  // Equal contiguous ranges of grains, as in the packing and in the
-  // integrator's grain loops, so that each grain's lines stay with one core.
+  // The grains of the thread's chunks (grain_share), as in the packing and in
+  // the integrator's grain loops, so that each grain's lines stay with one
+  // core and its sum is mostly the thread's own.
 #ifdef _OPENMP
   const int t = omp_in_parallel() ? omp_get_thread_num() : 0;
 #else
   const int t = 0;
 #endif
-  const long g_begin = n * t / team, g_end = n * (t + 1) / team;
-  for (long g = g_begin; g < g_end; ++g) {
+  const auto [g_begin, g_end] = grain_share(t, team);
+  for (long g = static_cast<long>(g_begin); g < static_cast<long>(g_end); ++g) {
     const std::uint32_t j0 = jstart[g], j1 = jstart[g + 1], i0 = istart[g], i1 = istart[g + 1];
     if (j0 == j1 && i0 == i1) {  // no pair: zero force
       Pfx[g] = Pfy[g] = Pfz[g] = Ptx[g] = Pty[g] = Ptz[g] = 0.0;
@@ -251,6 +252,22 @@ void System::gather_forces(double tau, int team) {
     // the sums just made, not the arrays written through other (restrict) pointers
     if constexpr (Kick) kick_grain(ga, g, tau, e0, e1, e2, fx, fy, fz, tx, ty, tz);
   }
+}
+
+std::size_t System::grain_at_chunk(std::size_t c) const {
+  const std::size_t p = c * kChunk;
+  return p < contacts.size() ? contacts.i[p] : particles.size();
+}
+
+std::pair<std::size_t, std::size_t> System::grain_share(int t, int team) const {
+  const std::size_t n = particles.size();
+  if (team <= 1) return {0, n};
+  const std::size_t u = static_cast<std::size_t>(t), m = static_cast<std::size_t>(team);
+  if (share_begin_.size() != m + 1) return {n * u / m, n * (u + 1) / m};
+  // the shares are non-decreasing and the store is sorted by i, so the
+  // ranges are too (also after a rebuild changed the store since)
+  return {t == 0 ? 0 : std::min(n, grain_at_chunk(share_begin_[u])),
+          u + 1 >= m ? n : std::min(n, grain_at_chunk(share_begin_[u + 1]))};
 }
 
 void System::spatial_sort() {
@@ -427,18 +444,27 @@ void System::evaluate(bool kick, double tau) {
     const int t = 0, team = 1;
 #endif
     Scratch& s = *scratch_[static_cast<std::size_t>(t)];
-    if (pack) {  // the packed copies for the vector path, shared out, then a barrier
-      pipeline::pack_grains(P, packed_pos_.data(), packed_kin_.data(), ng * t / team, ng * (t + 1) / team);
-#pragma omp barrier
-    }
     // shares in proportion to the threads' measured rates (the threads after
     // the first also store pair results; the cores of a shared host are not
     // equally fast): the sums do not depend on the shares
     const std::size_t c0 = split(nchunks, chunk_rate_, team, t), c1 = split(nchunks, chunk_rate_, team, t + 1);
-#ifdef _OPENMP
-    const double w0 = omp_get_wtime();
-#endif
     share_begin_[static_cast<std::size_t>(t)] = c0;
+    // the thread's working time (not its waits at the barriers), for its rate
+    double busy = 0.0;
+#ifdef _OPENMP
+    double w0 = omp_get_wtime();
+#endif
+    if (pack) {  // the packed copies for the vector path, shared out as grain_share() will, then a barrier
+      const std::size_t g0 = t == 0 ? 0 : grain_at_chunk(c0), g1 = t + 1 >= team ? ng : grain_at_chunk(c1);
+      pipeline::pack_grains(P, packed_pos_.data(), packed_kin_.data(), g0, g1);
+#ifdef _OPENMP
+      busy += omp_get_wtime() - w0;
+#endif
+#pragma omp barrier
+#ifdef _OPENMP
+      w0 = omp_get_wtime();
+#endif
+    }
     if (t == 0) team_size = team;
     // one thread: the sums are the grains' force and torque arrays; a team:
     // each thread's own (in its cache), the grains' arrays written by the
@@ -462,13 +488,19 @@ void System::evaluate(bool kick, double tau) {
                                                          : pipeline::kStoreAll;
     for (std::size_t c = c0; c < c1; ++c) pipeline::evaluate_chunk(K, laws_, s, c, chunks_[c], sums, store_before);
 #ifdef _OPENMP
-    chunk_seconds_[static_cast<std::size_t>(t)] = omp_get_wtime() - w0;
+    busy += omp_get_wtime() - w0;
 #endif
 #pragma omp barrier
+#ifdef _OPENMP
+    w0 = omp_get_wtime();
+#endif
     if (kick)
       gather_forces<true>(tau, team_size);
     else
       gather_forces<false>(tau, team_size);
+#ifdef _OPENMP
+    chunk_seconds_[static_cast<std::size_t>(t)] = busy + (omp_get_wtime() - w0);
+#endif
   }
   if (team_size > 1)
     for (int t = 0; t < team_size; ++t) {

@@ -11,6 +11,10 @@
 #include <algorithm>
 #include <cmath>
 
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
 #include "grain_kick.hpp"
 #include "wetdem/integrator.hpp"
 #include "wetdem/module.hpp"
@@ -41,12 +45,22 @@ void kick_drift_grains(System& s, double half, double dt) {
   }
   const GrainArrays g(P);
   const long n = static_cast<long>(P.size());
-#pragma omp parallel for simd schedule(static) num_threads(s.threads) if (s.threads > 1 && n >= kParallelGrains)
-  for (long k = 0; k < n; ++k) {
-    kick_grain(g, k, half, e0, e1, e2);
-    g.sx[k] += inv[0] * g.vx[k];
-    g.sy[k] += inv[1] * g.vy[k];
-    g.sz[k] += inv[2] * g.vz[k];
+  // each thread the grains of its share of the force loop (System::grain_share)
+#pragma omp parallel num_threads(s.threads) if (s.threads > 1 && n >= kParallelGrains)
+  {
+#ifdef _OPENMP
+    const auto [g0, g1] = s.grain_share(omp_get_thread_num(), omp_get_num_threads());
+#else
+    const auto [g0, g1] = s.grain_share(0, 1);
+#endif
+    const long k0 = static_cast<long>(g0), k1 = static_cast<long>(g1);
+#pragma omp simd
+    for (long k = k0; k < k1; ++k) {
+      kick_grain(g, k, half, e0, e1, e2);
+      g.sx[k] += inv[0] * g.vx[k];
+      g.sy[k] += inv[1] * g.vy[k];
+      g.sz[k] += inv[2] * g.vz[k];
+    }
   }
 }
 
