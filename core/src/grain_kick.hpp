@@ -1,7 +1,7 @@
 // The velocity-Verlet kick of one grain in the deforming cell (private to the
-// kernel): shared by the integrator's grain loops (velocity_verlet.cpp) and the
-// force gather that kicks each grain as soon as its force is summed
-// (System::compute_forces_and_kick, system.cpp), so that both give the same bits.
+// kernel), and the first half kick with the drift: used by the force
+// evaluation's passes over the grains (System::kick_drift_and_compute_forces_and_kick
+// and compute_forces_and_kick, system.cpp), so that every path gives the same bits.
 #pragma once
 
 #include "wetdem/particles.hpp"
@@ -37,6 +37,21 @@ inline void kick_grain(const GrainArrays& g, long k, double tau, double e0, doub
 /// Grain k with its stored force and torque.
 inline void kick_grain(const GrainArrays& g, long k, double tau, double e0, double e1, double e2) {
   kick_grain(g, k, tau, e0, e1, e2, g.fx[k], g.fy[k], g.fz[k], g.tx[k], g.ty[k], g.tz[k]);
+}
+
+/// The first half kick and the drift of grains [k0, k1) in one pass:
+/// v' += tau (F/m − ε̇ ⊙ v'),  ω += tau T/I,  then s_α += ds_α v'_α
+/// (ds_α = dt / L_α at mid-step: the same arithmetic, per grain, as a kick
+/// followed by a drift).
+inline void kick_drift_grains(const GrainArrays& g, long k0, long k1, double tau, double e0, double e1, double e2,
+                              double ds0, double ds1, double ds2) {
+#pragma omp simd
+  for (long k = k0; k < k1; ++k) {
+    kick_grain(g, k, tau, e0, e1, e2);
+    g.sx[k] += ds0 * g.vx[k];
+    g.sy[k] += ds1 * g.vy[k];
+    g.sz[k] += ds2 * g.vz[k];
+  }
 }
 
 }  // namespace wetdem

@@ -32,9 +32,12 @@ void check_finite_positions(const Particles& p) {
 }
 
 bool NeighbourList::needs_rebuild(const Particles& p, const Cell& c) const {
-  if (!valid || ref_sx.size() != p.size()) return true;
+  if (!scannable(p)) return true;
+  return needs_rebuild(scan(p, c, 0, p.size()), c);
+}
+
+NeighbourList::Scan NeighbourList::scan(const Particles& p, const Cell& c, std::size_t g0, std::size_t g1) const {
   const double Lx = c.L[0], Ly = c.L[1], Lz = c.L[2];
-  const std::size_t n = p.size();
   const double* __restrict sx = p.sx.data();
   const double* __restrict sy = p.sy.data();
   const double* __restrict sz = p.sz.data();
@@ -47,7 +50,7 @@ bool NeighbourList::needs_rebuild(const Particles& p, const Cell& c) const {
   double d2max = 0.0, rmax = 0.0;
   std::uint64_t nan = 0;
 #pragma omp simd reduction(max : d2max, rmax) reduction(| : nan)
-  for (std::size_t k = 0; k < n; ++k) {
+  for (std::size_t k = g0; k < g1; ++k) {
     const double dx = Lx * (sx[k] - rx[k]);
     const double dy = Ly * (sy[k] - ry[k]);
     const double dz = Lz * (sz[k] - rz[k]);
@@ -56,13 +59,17 @@ bool NeighbourList::needs_rebuild(const Particles& p, const Cell& c) const {
     rmax = rad[k] > rmax ? rad[k] : rmax;
     nan |= !(d2 == d2);
   }
-  if (nan) return true;  // rebuild() reports the grain
+  return Scan{d2max, rmax, nan != 0};
+}
+
+bool NeighbourList::needs_rebuild(const Scan& all, const Cell& c) const {
+  if (all.nan) return true;  // rebuild() reports the grain
   double lambda = 1.0;
   for (int a = 0; a < 3; ++a) lambda = std::min(lambda, c.L[a] / ref_L[a]);
-  const double rc = 2.0 * rmax + range + skin;
+  const double rc = 2.0 * all.rmax + range + skin;
   // Written as !(... < skin) so that a NaN displacement asks for a rebuild,
   // which reports it (below) instead of binning garbage.
-  return !(2.0 * std::sqrt(d2max) + (1.0 - lambda) * rc < skin);
+  return !(2.0 * std::sqrt(all.d2max) + (1.0 - lambda) * rc < skin);
 }
 
 void NeighbourList::rebuild(Particles& p, const Cell& c, ContactStore& store) {

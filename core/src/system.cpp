@@ -38,6 +38,10 @@ std::size_t split(std::size_t total, const std::vector<double>& w, int team, int
   return std::min(total, static_cast<std::size_t>(static_cast<double>(total) * (below / all) + 0.5));
 }
 
+/// Grains per block of the kick-drift pass (its arrays stay in L1 from one
+/// loop of the block to the next).
+constexpr std::size_t kGrainBlock = 256;
+
 /// The work rate of a thread, smoothed over the steps (the weights of split()).
 void update_rate(double& rate, double units, double seconds) {
   if (!(units > 0.0 && seconds > 0.0)) return;
@@ -60,6 +64,8 @@ struct System::Scratch : ChunkScratch {
   /// A thread's own force and torque sums of the grains (in a team of
   /// threads; sized when the number of grains changes, not per step).
   std::vector<double> sum[6];
+  /// The thread's part of the neighbour list's displacement scan (kick-drift pass).
+  NeighbourList::Scan scan;
   /// Sizes the history buffers for the composition (once, not per step).
   void configure(const std::vector<LawSlot>& laws, std::size_t ncol) {
     hist.assign(ncol, HistColumn{});
@@ -375,8 +381,9 @@ void System::compute_forces() { evaluate(false, 0.0); }
 
 void System::compute_forces_and_kick(double tau) { evaluate(true, tau); }
 
-void System::evaluate(bool kick, double tau) {
-  if (neighbours.range != list_range()) neighbours.valid = false;  // policy or skin changed
+void System::kick_drift_and_compute_forces_and_kick(const KickDrift& kd, double tau) { evaluate(true, tau, &kd); }
+
+void System::maintain_neighbours() {
   if (neighbours.needs_rebuild(particles, cell)) {
     check_finite_positions(particles);  // before the sort bins them
     if (sort_interval > 0 && neighbours.rebuilds() - last_sort >= sort_interval) spatial_sort();
@@ -385,6 +392,20 @@ void System::evaluate(bool kick, double tau) {
     rebuild_pair_indices();
   }
   if (by_i_start_.size() != particles.size() + 1 || by_j_pair_.size() != contacts.size()) rebuild_pair_indices();
+}
+
+void System::evaluate(bool kick, double tau, const KickDrift* kd) {
+  if (neighbours.range != list_range()) neighbours.valid = false;  // policy or skin changed
+  const bool indexed = by_i_start_.size() == particles.size() + 1 && by_j_pair_.size() == contacts.size();
+  if (kd != nullptr && !(neighbours.scannable(particles) && indexed)) {
+    // no list to check in the team's pass (the first step, a set-up change):
+    // the kick-drift alone first, then the evaluation as usual
+    kick_drift_grains(GrainArrays(particles), 0, static_cast<long>(particles.size()), kd->tau, kd->e[0], kd->e[1],
+                      kd->e[2], kd->ds[0], kd->ds[1], kd->ds[2]);
+    kd = nullptr;
+  }
+  // With kd, the list is checked after the team's kick-drift pass (below).
+  if (kd == nullptr) maintain_neighbours();
   // Pointers to the store's history columns (the store may have reallocated).
   const std::size_t ncol = contacts.history.size();
   hist_cols_.resize(ncol);
@@ -436,6 +457,7 @@ void System::evaluate(bool kick, double tau) {
   const bool pack = K.vector_path;
   const bool select_store = 10 * sizeof(double) * contacts.size() > select_store_bytes;
   int team_size = 1;
+  bool rebuild = false;  // kd: the list needs a rebuild after the kick-drift (the team stops there)
 #pragma omp parallel num_threads(nt) if (nt > 1)
   {
 #ifdef _OPENMP
@@ -454,8 +476,35 @@ void System::evaluate(bool kick, double tau) {
 #ifdef _OPENMP
     double w0 = omp_get_wtime();
 #endif
-    if (pack) {  // the packed copies for the vector path, shared out as grain_share() will, then a barrier
-      const std::size_t g0 = t == 0 ? 0 : grain_at_chunk(c0), g1 = t + 1 >= team ? ng : grain_at_chunk(c1);
+    // the thread's grains, as grain_share() will give them to the gather
+    const std::size_t g0 = t == 0 ? 0 : grain_at_chunk(c0), g1 = t + 1 >= team ? ng : grain_at_chunk(c1);
+    bool stop = false;
+    if (kd != nullptr) {
+      // one pass over the thread's grains, a block at a time (in L1): the
+      // kick-drift, the packed copies, the list's displacement scan; then a
+      // barrier, and every thread takes the same decision from the scans
+      const GrainArrays ga(P);
+      NeighbourList::Scan sc;
+      for (std::size_t b0 = g0; b0 < g1; b0 += kGrainBlock) {
+        const std::size_t b1 = std::min(g1, b0 + kGrainBlock);
+        kick_drift_grains(ga, static_cast<long>(b0), static_cast<long>(b1), kd->tau, kd->e[0], kd->e[1], kd->e[2],
+                          kd->ds[0], kd->ds[1], kd->ds[2]);
+        if (pack) pipeline::pack_grains(P, packed_pos_.data(), packed_kin_.data(), b0, b1);
+        sc.merge(neighbours.scan(P, cell, b0, b1));
+      }
+      s.scan = sc;
+#ifdef _OPENMP
+      busy += omp_get_wtime() - w0;
+#endif
+#pragma omp barrier
+#ifdef _OPENMP
+      w0 = omp_get_wtime();
+#endif
+      NeighbourList::Scan all;
+      for (int u = 0; u < team; ++u) all.merge(scratch_[static_cast<std::size_t>(u)]->scan);
+      stop = neighbours.needs_rebuild(all, cell);
+      if (stop && t == 0) rebuild = true;
+    } else if (pack) {  // the packed copies for the vector path, then a barrier
       pipeline::pack_grains(P, packed_pos_.data(), packed_kin_.data(), g0, g1);
 #ifdef _OPENMP
       busy += omp_get_wtime() - w0;
@@ -466,41 +515,47 @@ void System::evaluate(bool kick, double tau) {
 #endif
     }
     if (t == 0) team_size = team;
-    // one thread: the sums are the grains' force and torque arrays; a team:
-    // each thread's own (in its cache), the grains' arrays written by the
-    // gather, each by the thread of its range
-    pipeline::GrainSums sums{P.fx.data(), P.fy.data(), P.fz.data(), P.tx.data(), P.ty.data(), P.tz.data()};
-    if (team == 1) {
-      for (auto* v : {&P.fx, &P.fy, &P.fz, &P.tx, &P.ty, &P.tz}) std::fill(v->begin(), v->end(), 0.0);
-    } else {
-      // its pairs name grains from the first i of its share on
-      const std::size_t g0 = c0 < c1 ? contacts.i[c0 * kChunk] : ng;
-      for (auto& v : s.sum) std::fill(v.begin() + static_cast<long>(g0), v.end(), 0.0);
-      sums = {s.sum[0].data(), s.sum[1].data(), s.sum[2].data(), s.sum[3].data(), s.sum[4].data(), s.sum[5].data()};
-    }
-    // the store gets every pair when looked at; else, from the threads after
-    // the first, the pairs of the grains that continue (their first pair is
-    // in an earlier share), which gather_forces reads back — all their pairs
-    // while the store's forces fit in a cache (selecting costs more there)
-    const std::uint32_t store_before = store_pair_forces ? pipeline::kStoreAll
-                                       : t == 0          ? 0u
-                                       : select_store    ? static_cast<std::uint32_t>(c0 * kChunk)
-                                                         : pipeline::kStoreAll;
-    for (std::size_t c = c0; c < c1; ++c) pipeline::evaluate_chunk(K, laws_, s, c, chunks_[c], sums, store_before);
+    if (!stop) {  // (the same for every thread)
+      // one thread: the sums are the grains' force and torque arrays; a team:
+      // each thread's own (in its cache), the grains' arrays written by the
+      // gather, each by the thread of its range
+      pipeline::GrainSums sums{P.fx.data(), P.fy.data(), P.fz.data(), P.tx.data(), P.ty.data(), P.tz.data()};
+      if (team == 1) {
+        for (auto* v : {&P.fx, &P.fy, &P.fz, &P.tx, &P.ty, &P.tz}) std::fill(v->begin(), v->end(), 0.0);
+      } else {
+        // its pairs name grains from the first i of its share on
+        const std::size_t gi = c0 < c1 ? contacts.i[c0 * kChunk] : ng;
+        for (auto& v : s.sum) std::fill(v.begin() + static_cast<long>(gi), v.end(), 0.0);
+        sums = {s.sum[0].data(), s.sum[1].data(), s.sum[2].data(), s.sum[3].data(), s.sum[4].data(), s.sum[5].data()};
+      }
+      // the store gets every pair when looked at; else, from the threads after
+      // the first, the pairs of the grains that continue (their first pair is
+      // in an earlier share), which gather_forces reads back — all their pairs
+      // while the store's forces fit in a cache (selecting costs more there)
+      const std::uint32_t store_before = store_pair_forces ? pipeline::kStoreAll
+                                         : t == 0          ? 0u
+                                         : select_store    ? static_cast<std::uint32_t>(c0 * kChunk)
+                                                           : pipeline::kStoreAll;
+      for (std::size_t c = c0; c < c1; ++c) pipeline::evaluate_chunk(K, laws_, s, c, chunks_[c], sums, store_before);
 #ifdef _OPENMP
-    busy += omp_get_wtime() - w0;
+      busy += omp_get_wtime() - w0;
 #endif
 #pragma omp barrier
 #ifdef _OPENMP
-    w0 = omp_get_wtime();
+      w0 = omp_get_wtime();
 #endif
-    if (kick)
-      gather_forces<true>(tau, team_size);
-    else
-      gather_forces<false>(tau, team_size);
+      if (kick)
+        gather_forces<true>(tau, team_size);
+      else
+        gather_forces<false>(tau, team_size);
 #ifdef _OPENMP
-    chunk_seconds_[static_cast<std::size_t>(t)] = busy + (omp_get_wtime() - w0);
+      chunk_seconds_[static_cast<std::size_t>(t)] = busy + (omp_get_wtime() - w0);
 #endif
+    }  // !stop
+  }
+  if (rebuild) {  // the grains have moved: the rebuild, then the evaluation as usual
+    evaluate(kick, tau, nullptr);
+    return;
   }
   if (team_size > 1)
     for (int t = 0; t < team_size; ++t) {

@@ -11,11 +11,6 @@
 #include <algorithm>
 #include <cmath>
 
-#ifdef _OPENMP
-#include <omp.h>
-#endif
-
-#include "grain_kick.hpp"
 #include "wetdem/integrator.hpp"
 #include "wetdem/module.hpp"
 #include "wetdem/system.hpp"
@@ -24,44 +19,18 @@ namespace wetdem {
 
 namespace {
 
-/// Grain loops are shared between the force loop's threads above this size
-/// (each grain is updated by one thread with the same arithmetic: the result
-/// does not depend on the thread count).
-constexpr long kParallelGrains = 1024;
-
-/// The first half kick and the drift in one pass over the grains:
-/// v' += half (F/m − ε̇ ⊙ v'),  ω += half T/I,  then s += dt v' ⊘ L_mid with
-/// the mid-step edges (the same arithmetic, per grain, as a kick followed by
-/// a drift: the same bits).
-void kick_drift_grains(System& s, double half, double dt) {
-  Particles& P = s.particles;
-  const Cell& c = s.cell;
-  const double e0 = c.rate(0), e1 = c.rate(1), e2 = c.rate(2);
-  double inv[3];
+/// The grains' first half kick and drift of the step, with the rates at its
+/// start and the mid-step edges: v' += half (F/m − ε̇ ⊙ v'), ω += half T/I,
+/// then s += dt v' ⊘ L_mid (done by the force evaluation's first pass over
+/// the grains, System::kick_drift_and_compute_forces_and_kick).
+System::KickDrift first_half(const Cell& c, double half, double dt) {
+  System::KickDrift kd{half, {c.rate(0), c.rate(1), c.rate(2)}, {0.0, 0.0, 0.0}};
   for (int a = 0; a < 3; ++a) {
     const double Lmid = c.control[a] == AxisControl::Stress ? c.L[a] + 0.5 * dt * c.Ldot[a]
                                                              : c.L[a] * std::exp(0.5 * dt * c.strain_rate[a]);
-    inv[a] = dt / Lmid;
+    kd.ds[a] = dt / Lmid;
   }
-  const GrainArrays g(P);
-  const long n = static_cast<long>(P.size());
-  // each thread the grains of its share of the force loop (System::grain_share)
-#pragma omp parallel num_threads(s.threads) if (s.threads > 1 && n >= kParallelGrains)
-  {
-#ifdef _OPENMP
-    const auto [g0, g1] = s.grain_share(omp_get_thread_num(), omp_get_num_threads());
-#else
-    const auto [g0, g1] = s.grain_share(0, 1);
-#endif
-    const long k0 = static_cast<long>(g0), k1 = static_cast<long>(g1);
-#pragma omp simd
-    for (long k = k0; k < k1; ++k) {
-      kick_grain(g, k, half, e0, e1, e2);
-      g.sx[k] += inv[0] * g.vx[k];
-      g.sy[k] += inv[1] * g.vy[k];
-      g.sz[k] += inv[2] * g.vz[k];
-    }
-  }
+  return kd;
 }
 
 class VelocityVerlet final : public Integrator {
@@ -71,9 +40,10 @@ class VelocityVerlet final : public Integrator {
     if (!s.forces_valid) s.compute_forces();
     const double half = 0.5 * s.dt;
     kick_cell(s, half);
-    kick_drift_grains(s, half, s.dt);
+    const System::KickDrift kd = first_half(s.cell, half, s.dt);  // of the cell before its drift
     drift_cell(s, s.dt);
-    s.compute_forces_and_kick(half);  // forces, then the second half kick of the grains
+    // the grains' kick-drift, the forces, then their second half kick
+    s.kick_drift_and_compute_forces_and_kick(kd, half);
     kick_cell(s, half);
     s.time += s.dt;
     ++s.step;

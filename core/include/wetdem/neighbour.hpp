@@ -35,6 +35,25 @@ class NeighbourList {
 
   /// True when the list may be missing a pair within reach (criterion above).
   bool needs_rebuild(const Particles& p, const Cell& c) const;
+  /// The largest squared displacement since the rebuild (m²), the largest
+  /// radius, and whether a displacement is NaN, over some of the grains: the
+  /// pieces of needs_rebuild()'s scan, for a caller that makes them in its
+  /// own pass over the grains (merged with max and or: any order).
+  struct Scan {
+    double d2max = 0.0, rmax = 0.0;
+    bool nan = false;
+    void merge(const Scan& o) {
+      d2max = o.d2max > d2max ? o.d2max : d2max;
+      rmax = o.rmax > rmax ? o.rmax : rmax;
+      nan = nan || o.nan;
+    }
+  };
+  /// Whether the list can be checked from a Scan (it exists, for these grains).
+  bool scannable(const Particles& p) const { return valid && ref_sx.size() == p.size(); }
+  /// The scan of grains [g0, g1) in cell c (scannable() must hold).
+  Scan scan(const Particles& p, const Cell& c, std::size_t g0, std::size_t g1) const;
+  /// needs_rebuild() from the scan of every grain (scannable() must hold).
+  bool needs_rebuild(const Scan& all, const Cell& c) const;
   /// Wraps positions, finds the candidate pairs and merges them into `store`.
   void rebuild(Particles& p, const Cell& c, ContactStore& store);
 

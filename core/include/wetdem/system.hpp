@@ -171,6 +171,20 @@ class System {
   /// the grains and one thread team instead of two, the same bits as
   /// compute_forces() and then the kick.
   void compute_forces_and_kick(double tau);
+  /// The grains' first half kick and drift of a velocity-Verlet step:
+  /// v' += tau (F/m − ε̇ ⊙ v'), ω += tau T/I with the rates e = ε̇ at the
+  /// start of the step, then s_α += ds_α v'_α (ds_α = dt / L_α at mid-step).
+  struct KickDrift {
+    double tau;
+    double e[3];
+    double ds[3];
+  };
+  /// kd on every grain, then compute_forces_and_kick(tau), with the cell
+  /// already drifted: the same bits as the two apart, in one thread team,
+  /// with the kick-drift, the packing of the grains for the pair pipeline and
+  /// the neighbour list's displacement check in one pass over the grains (the
+  /// built-in integrator's step).
+  void kick_drift_and_compute_forces_and_kick(const KickDrift& kd, double tau);
   bool forces_valid = false;
   /// Forces a neighbour rebuild at the next force evaluation.
   void invalidate_neighbours() { neighbours.valid = false; }
@@ -221,7 +235,9 @@ class System {
 
  private:
   struct Scratch;
-  void evaluate(bool kick, double tau);
+  void evaluate(bool kick, double tau, const KickDrift* kd = nullptr);
+  /// The neighbour list checked and, when needed, rebuilt (with the spatial sort).
+  void maintain_neighbours();
   template <bool Kick>
   void gather_forces(double tau, int team);
   void spatial_sort();
