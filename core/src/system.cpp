@@ -66,6 +66,9 @@ struct System::Scratch : ChunkScratch {
   std::vector<double> sum[6];
   /// The thread's part of the neighbour list's displacement scan (kick-drift pass).
   NeighbourList::Scan scan;
+  /// The grains of the thread's range that wait for the other threads' pairs
+  /// (gather_forces; capacity kept from step to step).
+  std::vector<std::uint32_t> shared;
   /// Sizes the history buffers for the composition (once, not per step).
   void configure(const std::vector<LawSlot>& laws, std::size_t ncol) {
     hist.assign(ncol, HistColumn{});
@@ -156,7 +159,7 @@ void System::set_skin(double skin) {
 }
 
 template <bool Kick>
-void System::gather_forces(double tau, int team) {
+void System::gather_forces(double tau, int team, int t, bool settled) {
   // Grain g's force is the left fold, from +0, of its pairs' contributions in
   // pair order (+F where g is j, −F where g is i; torques t_j, t_i).  The
   // store is sorted by (i, j) with i < j, so that order is: every pair where g
@@ -165,19 +168,25 @@ void System::gather_forces(double tau, int team) {
   // thread of its first pair and, if its last pair belongs to a later
   // thread, continues it with its pairs from the end of that share on, read
   // back from the store.  Pairs out of reach hold exact zeros there: from +0
-  // a sum of doubles never becomes −0, so adding +0 changes no bit.  An
-  // orphaned worksharing loop without its barrier (nowait): run by the team
-  // of evaluate(), whose region ends with one (or serially
-  // outside a parallel region).  With Kick, grain g is then kicked by tau
-  // (compute_forces_and_kick).
+  // a sum of doubles never becomes −0, so adding +0 changes no bit.  With
+  // Kick, grain g is then kicked by tau (compute_forces_and_kick).
+  //
+  // Each thread of evaluate()'s team calls it twice.  Before the barrier that
+  // ends the chunks (settled = false): the grains of its range (grain_share)
+  // whose pairs are all its own, which it finishes, listing the others.
+  // After that barrier (settled): its part of all the threads' lists, which
+  // are shared out in equal parts.  One thread: orphaned worksharing without
+  // a barrier (nowait), in a region that ends with one (or serially).
   Particles& P = particles;
   const GrainArrays ga(P);
   const double e0 = cell.rate(0), e1 = cell.rate(1), e2 = cell.rate(2);
   const long n = static_cast<long>(P.size());
   if (team <= 1) {  // one thread made every sum: the kick alone
     if constexpr (Kick) {
+      if (!settled) {
 #pragma omp for simd schedule(static) nowait
-      for (long g = 0; g < n; ++g) kick_grain(ga, g, tau, e0, e1, e2);
+        for (long g = 0; g < n; ++g) kick_grain(ga, g, tau, e0, e1, e2);
+      }
     }
     return;
   }
@@ -203,31 +212,30 @@ void System::gather_forces(double tau, int team) {
   const std::size_t* share = share_begin_.data();
   auto thread_of = [&](std::uint32_t p) {  // the share that holds pair p
     const std::size_t c = p / kChunk;
-    int t = 0;
-    while (t + 1 < team && c >= share[t + 1]) ++t;
-    return t;
+    int u = 0;
+    while (u + 1 < team && c >= share[u + 1]) ++u;
+    return u;
   };
-  // The grains of the thread's chunks (grain_share), as in the packing and in
-  // the integrator's grain loops, so that each grain's lines stay with one
-  // core and its sum is mostly the thread's own.
-#ifdef _OPENMP
-  const int t = omp_in_parallel() ? omp_get_thread_num() : 0;
-#else
-  const int t = 0;
-#endif
-  const auto [g_begin, g_end] = grain_share(t, team);
-  for (long g = static_cast<long>(g_begin); g < static_cast<long>(g_end); ++g) {
+  // the threads of grain g's first and last pairs (-1 without pairs)
+  auto threads_of = [&](long g, int& first, int& last) {
     const std::uint32_t j0 = jstart[g], j1 = jstart[g + 1], i0 = istart[g], i1 = istart[g + 1];
-    if (j0 == j1 && i0 == i1) {  // no pair: zero force
+    if (j0 == j1 && i0 == i1) {
+      first = last = -1;
+      return;
+    }
+    first = thread_of(first_pair_[g]);
+    last = thread_of(i0 < i1 ? i1 - 1 : jpair[j1 - 1]);
+  };
+  auto finish = [&](long g, int first, int last) {
+    if (first < 0) {  // no pair: zero force
       Pfx[g] = Pfy[g] = Pfz[g] = Ptx[g] = Pty[g] = Ptz[g] = 0.0;
       if constexpr (Kick) kick_grain(ga, g, tau, e0, e1, e2, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
-      continue;
+      return;
     }
-    const int first = thread_of(first_pair_[g]);
-    const int last = thread_of(i0 < i1 ? i1 - 1 : jpair[j1 - 1]);
     const Scratch& o = *scratch_[static_cast<std::size_t>(first)];
     double fx = o.sum[0][g], fy = o.sum[1][g], fz = o.sum[2][g], tx = o.sum[3][g], ty = o.sum[4][g], tz = o.sum[5][g];
     if (last != first) {  // continued with the pairs after the first thread's share
+      const std::uint32_t j0 = jstart[g], j1 = jstart[g + 1], i0 = istart[g], i1 = istart[g + 1];
       const std::uint32_t q1 = static_cast<std::uint32_t>(std::min(C.size(), share[first + 1] * kChunk));
       std::uint32_t q = j0;
       while (q < j1 && jpair[q] < q1) ++q;  // jpair is increasing for each grain
@@ -257,6 +265,37 @@ void System::gather_forces(double tau, int team) {
     Ptz[g] = tz;
     // the sums just made, not the arrays written through other (restrict) pointers
     if constexpr (Kick) kick_grain(ga, g, tau, e0, e1, e2, fx, fy, fz, tx, ty, tz);
+  };
+  if (!settled) {
+    // the grains of the thread's chunks, as in the packing and the kick-drift,
+    // so that each grain's lines stay with one core
+    std::vector<std::uint32_t>& wait = scratch_[static_cast<std::size_t>(t)]->shared;
+    wait.clear();
+    const auto [g_begin, g_end] = grain_share(t, team);
+    for (long g = static_cast<long>(g_begin); g < static_cast<long>(g_end); ++g) {
+      int first, last;
+      threads_of(g, first, last);
+      if (first < 0 || (first == t && last == t))
+        finish(g, first, last);
+      else
+        wait.push_back(static_cast<std::uint32_t>(g));
+    }
+    return;
+  }
+  std::size_t total = 0;
+  for (int u = 0; u < team; ++u) total += scratch_[static_cast<std::size_t>(u)]->shared.size();
+  const std::size_t m = static_cast<std::size_t>(team), k0 = total * static_cast<std::size_t>(t) / m,
+                    k1 = total * static_cast<std::size_t>(t + 1) / m;
+  std::size_t base = 0;  // the lists one after the other, in thread order
+  for (int u = 0; u < team && base < k1; ++u) {
+    const std::vector<std::uint32_t>& list = scratch_[static_cast<std::size_t>(u)]->shared;
+    for (std::size_t k = std::max(k0, base); k < std::min(k1, base + list.size()); ++k) {
+      const long g = list[k - base];
+      int first, last;
+      threads_of(g, first, last);
+      finish(g, first, last);
+    }
+    base += list.size();
   }
 }
 
@@ -537,6 +576,12 @@ void System::evaluate(bool kick, double tau, const KickDrift* kd) {
                                          : select_store    ? static_cast<std::uint32_t>(c0 * kChunk)
                                                            : pipeline::kStoreAll;
       for (std::size_t c = c0; c < c1; ++c) pipeline::evaluate_chunk(K, laws_, s, c, chunks_[c], sums, store_before);
+      // the grains whose pairs are all the thread's own, then (after the
+      // barrier) those shared between threads
+      if (kick)
+        gather_forces<true>(tau, team, t, false);
+      else
+        gather_forces<false>(tau, team, t, false);
 #ifdef _OPENMP
       busy += omp_get_wtime() - w0;
 #endif
@@ -545,9 +590,9 @@ void System::evaluate(bool kick, double tau, const KickDrift* kd) {
       w0 = omp_get_wtime();
 #endif
       if (kick)
-        gather_forces<true>(tau, team_size);
+        gather_forces<true>(tau, team, t, true);
       else
-        gather_forces<false>(tau, team_size);
+        gather_forces<false>(tau, team, t, true);
 #ifdef _OPENMP
       chunk_seconds_[static_cast<std::size_t>(t)] = busy + (omp_get_wtime() - w0);
 #endif

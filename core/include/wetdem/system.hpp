@@ -239,7 +239,7 @@ class System {
   /// The neighbour list checked and, when needed, rebuilt (with the spatial sort).
   void maintain_neighbours();
   template <bool Kick>
-  void gather_forces(double tau, int team);
+  void gather_forces(double tau, int team, int t, bool settled);
   void spatial_sort();
   /// The first grain of the share that starts at chunk c (its first pair's i).
   std::size_t grain_at_chunk(std::size_t c) const;
