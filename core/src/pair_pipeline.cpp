@@ -657,6 +657,21 @@ WETDEM_PHASE ChunkStats pair_results(ChunkScratch& s, std::size_t n) {
 
 }  // namespace
 
+#if WETDEM_AVX512
+/// The packed copies of the j grains of the chunk that starts at pair p0,
+/// asked for one chunk ahead: the i grains follow one another, the j grains
+/// are scattered (in a team, many of them in another core's cache, just
+/// written by its kick-drift pass).  A hint: no value depends on it.
+void prefetch_partners(const Kernel& K, std::size_t p0) {
+  const std::size_t p1 = std::min(K.npairs, p0 + kChunk);
+  for (std::size_t p = p0; p < p1; ++p) {
+    const std::size_t g = K.cj[p];
+    _mm_prefetch(reinterpret_cast<const char*>(K.pos + 4 * g), _MM_HINT_T0);
+    _mm_prefetch(reinterpret_cast<const char*>(K.kin + 8 * g), _MM_HINT_T0);
+  }
+}
+#endif
+
 /// One chunk: reach, batch, laws, results (see wetdem/system.hpp).
 void evaluate_chunk(const Kernel& K, const std::vector<LawSlot>& laws, ChunkScratch& cs, std::size_t chunk,
                     detail::ChunkResult& out, const GrainSums& sums, std::uint32_t store_before) {
@@ -665,6 +680,7 @@ void evaluate_chunk(const Kernel& K, const std::vector<LawSlot>& laws, ChunkScra
   std::size_t n;
 #if WETDEM_AVX512
   if (K.vector_path) {
+    prefetch_partners(K, p0 + kChunk);
     n = reach_compact_avx512(K, cs, p0, m);
   } else
 #endif
