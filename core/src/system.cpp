@@ -226,7 +226,7 @@ void System::gather_forces(double tau, int team, int t, bool settled) {
     first = thread_of(first_pair_[g]);
     last = thread_of(i0 < i1 ? i1 - 1 : jpair[j1 - 1]);
   };
-  auto finish = [&](long g, int first, int last) {
+  auto finish = [&](long g, int first, int last) __attribute__((always_inline)) {
     if (first < 0) {  // no pair: zero force
       Pfx[g] = Pfy[g] = Pfz[g] = Ptx[g] = Pty[g] = Ptz[g] = 0.0;
       if constexpr (Kick) kick_grain(ga, g, tau, e0, e1, e2, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
