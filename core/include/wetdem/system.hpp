@@ -2,7 +2,10 @@
 //
 // System = grains + periodic cell + contact store + the composition of contact
 // laws + neighbour list.  compute_forces() is the only place where laws run:
-//   1. neighbour maintenance (rebuild when the criterion of neighbour.hpp says so);
+//   1. neighbour maintenance (rebuild when the criterion of neighbour.hpp says
+//      so; in kick_drift_and_compute_forces_and_kick, the built-in
+//      integrator's step, the criterion is checked after the thread team's
+//      first pass over the grains, which also kicks, drifts and packs them);
 //   2. for each fixed chunk of the store: the pairs within reach are gathered
 //      into a ContactBatch, every law is called once on it, and the resulting
 //      pair forces and torques are added to the grains' sums, pair by pair in
@@ -13,6 +16,7 @@
 //      pair forces the later threads leave in the store), so every grain's
 //      force is the same fold in pair order and the result is bitwise the
 //      same for any number of threads; chunk virials are summed in chunk order.
+//      Each thread's grain loops take the grains of its chunks (grain_share).
 // The kernel knows no specific law and no protocol.
 #pragma once
 #include <array>
