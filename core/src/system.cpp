@@ -515,6 +515,21 @@ void System::evaluate(bool kick, double tau, const KickDrift* kd) {
 #ifdef _OPENMP
     double w0 = omp_get_wtime();
 #endif
+    auto barrier = [&] {  // the team's barrier; the time before it is work
+#ifdef _OPENMP
+      busy += omp_get_wtime() - w0;
+#endif
+#pragma omp barrier
+#ifdef _OPENMP
+      w0 = omp_get_wtime();
+#endif
+    };
+    auto gather = [&](bool settled) {
+      if (kick)
+        gather_forces<true>(tau, team, t, settled);
+      else
+        gather_forces<false>(tau, team, t, settled);
+    };
     // the thread's grains, as grain_share() will give them to the gather
     const std::size_t g0 = t == 0 ? 0 : grain_at_chunk(c0), g1 = t + 1 >= team ? ng : grain_at_chunk(c1);
     bool stop = false;
@@ -532,26 +547,14 @@ void System::evaluate(bool kick, double tau, const KickDrift* kd) {
         sc.merge(neighbours.scan(P, cell, b0, b1));
       }
       s.scan = sc;
-#ifdef _OPENMP
-      busy += omp_get_wtime() - w0;
-#endif
-#pragma omp barrier
-#ifdef _OPENMP
-      w0 = omp_get_wtime();
-#endif
+      barrier();
       NeighbourList::Scan all;
       for (int u = 0; u < team; ++u) all.merge(scratch_[static_cast<std::size_t>(u)]->scan);
       stop = neighbours.needs_rebuild(all, cell);
       if (stop && t == 0) rebuild = true;
     } else if (pack) {  // the packed copies for the vector path, then a barrier
       pipeline::pack_grains(P, packed_pos_.data(), packed_kin_.data(), g0, g1);
-#ifdef _OPENMP
-      busy += omp_get_wtime() - w0;
-#endif
-#pragma omp barrier
-#ifdef _OPENMP
-      w0 = omp_get_wtime();
-#endif
+      barrier();
     }
     if (t == 0) team_size = team;
     if (!stop) {  // (the same for every thread)
@@ -578,21 +581,9 @@ void System::evaluate(bool kick, double tau, const KickDrift* kd) {
       for (std::size_t c = c0; c < c1; ++c) pipeline::evaluate_chunk(K, laws_, s, c, chunks_[c], sums, store_before);
       // the grains whose pairs are all the thread's own, then (after the
       // barrier) those shared between threads
-      if (kick)
-        gather_forces<true>(tau, team, t, false);
-      else
-        gather_forces<false>(tau, team, t, false);
-#ifdef _OPENMP
-      busy += omp_get_wtime() - w0;
-#endif
-#pragma omp barrier
-#ifdef _OPENMP
-      w0 = omp_get_wtime();
-#endif
-      if (kick)
-        gather_forces<true>(tau, team, t, true);
-      else
-        gather_forces<false>(tau, team, t, true);
+      gather(false);
+      barrier();
+      gather(true);
 #ifdef _OPENMP
       chunk_seconds_[static_cast<std::size_t>(t)] = busy + (omp_get_wtime() - w0);
 #endif
