@@ -222,15 +222,6 @@ class System {
   /// Interactions (contacts and distant menisci) per grain, from the last evaluation.
   std::vector<int> coordination() const;
 
-  /// The grains [first, second) that thread t of a team of `team` updates in
-  /// the grain loops of a step (the integrator's, the gather's): those whose
-  /// pairs it evaluated in the last force evaluation (its share of the
-  /// chunks), so that a grain's data stays in one core's cache from one
-  /// phase to the next; equal ranges when the last evaluation had another
-  /// team size.  Contiguous, in order, covering every grain.  A speed
-  /// matter: each grain gets the same arithmetic on any thread.
-  std::pair<std::size_t, std::size_t> grain_share(int t, int team) const;
-
   // -- checkpoint support --
   /// Restores the results of the force evaluation saved with the state.
   void restore_results(const Sym3& virial, const InteractionCounts& counts, double max_k_over_m);
@@ -247,6 +238,14 @@ class System {
   void spatial_sort();
   /// The first grain of the share that starts at chunk c (its first pair's i).
   std::size_t grain_at_chunk(std::size_t c) const;
+  /// The grains [first, second) that thread t of a team of `team` updates in
+  /// the grain loops of an evaluation (the kick-drift pass, the packing, the
+  /// gather): those whose pairs it evaluates (its share of the chunks, in
+  /// share_begin_), so that a grain's data stays in one core's cache from one
+  /// phase to the next; equal ranges when the shares are of another team
+  /// size.  Contiguous, in order, covering every grain.  A speed matter:
+  /// each grain gets the same arithmetic on any thread.
+  std::pair<std::size_t, std::size_t> grain_share(int t, int team) const;
   /// Gap (m) below which pairs are evaluated besides the laws' range: those
   /// that may touch within the next step (TimeStepPolicy).
   double closing_band() const;
