@@ -57,14 +57,21 @@ void run(System& s, int steps) {
 }  // namespace
 
 TEST(Determinism, OneAndTwoThreadsGiveTheSameBits) {
-  System a, b;
+  System a, b, c;
   agitated_dense_system(a, 1);
   agitated_dense_system(b, 2);
+  agitated_dense_system(c, 2);
+  c.vector_path = false;  // the portable phases read the grains' arrays, not packed copies
   run(a, 400);
   run(b, 400);
+  run(c, 400);
   ASSERT_GT(a.neighbours.rebuilds(), 2);
   ASSERT_GT(a.counts().sliding, 0u);
   expect_identical(a, b);
+  {
+    SCOPED_TRACE("two threads, portable path");
+    expect_identical(a, c);
+  }
 }
 
 // The built-in integrator's step, whose force evaluation makes the first half

@@ -580,9 +580,15 @@ void System::evaluate(bool kick, double tau, const KickDrift* kd) {
                                                            : pipeline::kStoreAll;
       for (std::size_t c = c0; c < c1; ++c) pipeline::evaluate_chunk(K, laws_, s, c, chunks_[c], sums, store_before);
       // the grains whose pairs are all the thread's own, then (after the
-      // barrier) those shared between threads
-      gather(false);
+      // barrier) those shared between threads.  The own ones are kicked
+      // before the barrier only on the vector path, whose chunks read the
+      // packed copies: the portable path's read the grains' arrays.
+      if (pack) gather(false);
       barrier();
+      if (!pack) {
+        gather(false);
+        barrier();
+      }
       gather(true);
 #ifdef _OPENMP
       chunk_seconds_[static_cast<std::size_t>(t)] = busy + (omp_get_wtime() - w0);
