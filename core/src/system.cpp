@@ -217,14 +217,15 @@ void System::gather_forces(double tau, int team, int t, bool settled) {
     return u;
   };
   // the threads of grain g's first and last pairs (-1 without pairs)
+  const std::uint32_t* __restrict first_pair = pair_ends_.data();
+  const std::uint32_t* __restrict last_pair = first_pair + n;
   auto threads_of = [&](long g, int& first, int& last) {
-    const std::uint32_t j0 = jstart[g], j1 = jstart[g + 1], i0 = istart[g], i1 = istart[g + 1];
-    if (j0 == j1 && i0 == i1) {
+    if (first_pair[g] == pipeline::kStoreAll) {
       first = last = -1;
       return;
     }
-    first = thread_of(first_pair_[g]);
-    last = thread_of(i0 < i1 ? i1 - 1 : jpair[j1 - 1]);
+    first = thread_of(first_pair[g]);
+    last = thread_of(last_pair[g]);
   };
   auto finish = [&](long g, int first, int last) __attribute__((always_inline)) {
     if (first < 0) {  // no pair: zero force
@@ -269,17 +270,40 @@ void System::gather_forces(double tau, int team, int t, bool settled) {
   if (!settled) {
     // the grains of the thread's chunks, as in the packing and the kick-drift,
     // so that each grain's lines stay with one core
-    std::vector<std::uint32_t>& wait = scratch_[static_cast<std::size_t>(t)]->shared;
+    // A grain is the thread's own when its first and last pairs are both in
+    // the thread's share [p_lo, p_hi); one without pairs too, whose sum is
+    // the +0 of evaluate's fill, as its force.  The own ones are finished in
+    // one plain loop (the same arithmetic as finish), the others listed.  (Not
+    // `omp simd`: GCC 12's vector version of it broke the determinism tests
+    // with two threads, two runs differing; not investigated further.)
+    Scratch& o = *scratch_[static_cast<std::size_t>(t)];
+    std::vector<std::uint32_t>& wait = o.shared;
     wait.clear();
     const auto [g_begin, g_end] = grain_share(t, team);
-    for (long g = static_cast<long>(g_begin); g < static_cast<long>(g_end); ++g) {
-      int first, last;
-      threads_of(g, first, last);
-      if (first < 0 || (first == t && last == t))
-        finish(g, first, last);
-      else
-        wait.push_back(static_cast<std::uint32_t>(g));
+    const long gb = static_cast<long>(g_begin), ge = static_cast<long>(g_end);
+    const std::uint32_t p_lo = static_cast<std::uint32_t>(std::min(C.size(), share[t] * kChunk)),
+                        p_hi = static_cast<std::uint32_t>(std::min(C.size(), share[t + 1] * kChunk));
+    auto own = [&](long g) { return (first_pair[g] >= p_lo) & (last_pair[g] < p_hi); };
+    const double* __restrict S0 = o.sum[0].data();
+    const double* __restrict S1 = o.sum[1].data();
+    const double* __restrict S2 = o.sum[2].data();
+    const double* __restrict S3 = o.sum[3].data();
+    const double* __restrict S4 = o.sum[4].data();
+    const double* __restrict S5 = o.sum[5].data();
+    for (long g = gb; g < ge; ++g) {
+      if (own(g)) {
+        const double fx = S0[g], fy = S1[g], fz = S2[g], tx = S3[g], ty = S4[g], tz = S5[g];
+        Pfx[g] = fx;
+        Pfy[g] = fy;
+        Pfz[g] = fz;
+        Ptx[g] = tx;
+        Pty[g] = ty;
+        Ptz[g] = tz;
+        if constexpr (Kick) kick_grain(ga, g, tau, e0, e1, e2, fx, fy, fz, tx, ty, tz);
+      }
     }
+    for (long g = gb; g < ge; ++g)
+      if (!own(g)) wait.push_back(static_cast<std::uint32_t>(g));
     return;
   }
   std::size_t total = 0;
@@ -408,12 +432,14 @@ void System::rebuild_pair_indices() {
     by_j_pair_.resize(m);
     std::vector<std::uint32_t> fill(by_j_start_.begin(), by_j_start_.end() - 1);
     for (std::size_t p = 0; p < m; ++p) by_j_pair_[fill[contacts.j[p]]++] = static_cast<std::uint32_t>(p);
-    // each grain's first pair: where it is j (those come first), else where it is i
-    first_pair_.resize(std::max<std::size_t>(n, 1));
-    for (std::size_t g = 0; g < n; ++g)
-      first_pair_[g] = by_j_start_[g] < by_j_start_[g + 1]   ? by_j_pair_[by_j_start_[g]]
-                       : by_i_start_[g] < by_i_start_[g + 1] ? by_i_start_[g]
-                                                             : pipeline::kStoreAll;
+    // each grain's first pair: where it is j (those come first), else where
+    // it is i; and its last: where it is i, else where it is j
+    pair_ends_.resize(std::max<std::size_t>(2 * n, 1));
+    for (std::size_t g = 0; g < n; ++g) {
+      const bool as_j = by_j_start_[g] < by_j_start_[g + 1], as_i = by_i_start_[g] < by_i_start_[g + 1];
+      pair_ends_[g] = as_j ? by_j_pair_[by_j_start_[g]] : as_i ? by_i_start_[g] : pipeline::kStoreAll;
+      pair_ends_[n + g] = as_i ? by_i_start_[g + 1] - 1 : as_j ? by_j_pair_[by_j_start_[g + 1] - 1] : 0u;
+    }
 }
 
 void System::compute_forces() { evaluate(false, 0.0); }
@@ -467,7 +493,7 @@ void System::evaluate(bool kick, double tau, const KickDrift* kd) {
   packed_kin_.resize(std::max<std::size_t>(P.size(), 1));
   const Kernel K{P.sx.data(), P.sy.data(), P.sz.data(), P.radius.data(), P.mass.data(),
                  P.vx.data(), P.vy.data(), P.vz.data(), P.wx.data(), P.wy.data(), P.wz.data(),
-                 C.i.data(), C.j.data(), C.shx.data(), C.shy.data(), C.shz.data(), first_pair_.data(), C.state.data(),
+                 C.i.data(), C.j.data(), C.shx.data(), C.shy.data(), C.shz.data(), pair_ends_.data(), C.state.data(),
                  hist_cols_.data(), ncol, C.size(),
                  C.fx.data(), C.fy.data(), C.fz.data(), C.fn.data(), C.tix.data(), C.tiy.data(), C.tiz.data(),
                  C.tjx.data(), C.tjy.data(), C.tjz.data(),
@@ -566,7 +592,9 @@ void System::evaluate(bool kick, double tau, const KickDrift* kd) {
         for (auto* v : {&P.fx, &P.fy, &P.fz, &P.tx, &P.ty, &P.tz}) std::fill(v->begin(), v->end(), 0.0);
       } else {
         // its pairs name grains from the first i of its share on
-        const std::size_t gi = c0 < c1 ? contacts.i[c0 * kChunk] : ng;
+        // (and from its first grain on: the gather takes a grain without
+        // pairs in its range as its own, with this +0 as the force)
+        const std::size_t gi = std::min(g0, c0 < c1 ? contacts.i[c0 * kChunk] : ng);
         for (auto& v : s.sum) std::fill(v.begin() + static_cast<long>(gi), v.end(), 0.0);
         sums = {s.sum[0].data(), s.sum[1].data(), s.sum[2].data(), s.sum[3].data(), s.sum[4].data(), s.sum[5].data()};
       }

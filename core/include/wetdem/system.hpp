@@ -267,7 +267,10 @@ class System {
   std::vector<pipeline::PackedKin> packed_kin_;
   // transposed index (pairs where a grain is j) and CSR of the pairs by i, for the continued sums
   std::vector<std::uint32_t> by_j_start_, by_j_pair_, by_i_start_;
-  std::vector<std::uint32_t> first_pair_;        // per grain: its first pair (evaluate's store selection)
+  // per grain: its first pair ([0, n), evaluate's store selection), then its
+  // last pair ([n, 2n), the gather's test of a grain's pairs against a share);
+  // kStoreAll and 0 for a grain without pairs
+  std::vector<std::uint32_t> pair_ends_;
   Sym3 virial_{};
   InteractionCounts counts_{};
   double max_k_over_m_ = 0.0;
