@@ -323,9 +323,10 @@ void System::gather_forces(double tau, int team, int t, bool settled) {
   }
 }
 
-std::size_t System::grain_at_chunk(std::size_t c) const {
-  const std::size_t p = c * kChunk;
-  return p < contacts.size() ? contacts.i[p] : particles.size();
+std::pair<std::size_t, std::size_t> System::grains_of_chunks(std::size_t c0, std::size_t c1, int t, int team) const {
+  const std::size_t n = particles.size();
+  auto first_i = [&](std::size_t c) { return c * kChunk < contacts.size() ? contacts.i[c * kChunk] : n; };
+  return {t == 0 ? 0 : first_i(c0), t + 1 >= team ? n : first_i(c1)};
 }
 
 std::pair<std::size_t, std::size_t> System::grain_share(int t, int team) const {
@@ -335,8 +336,7 @@ std::pair<std::size_t, std::size_t> System::grain_share(int t, int team) const {
   if (share_begin_.size() != m + 1) return {n * u / m, n * (u + 1) / m};
   // the shares are non-decreasing and the store is sorted by i, so the
   // ranges are too (also after a rebuild changed the store since)
-  return {t == 0 ? 0 : std::min(n, grain_at_chunk(share_begin_[u])),
-          u + 1 >= m ? n : std::min(n, grain_at_chunk(share_begin_[u + 1]))};
+  return grains_of_chunks(share_begin_[u], share_begin_[u + 1], t, team);
 }
 
 void System::spatial_sort() {
@@ -557,7 +557,9 @@ void System::evaluate(bool kick, double tau, const KickDrift* kd) {
         gather_forces<false>(tau, team, t, settled);
     };
     // the thread's grains, as grain_share() will give them to the gather
-    const std::size_t g0 = t == 0 ? 0 : grain_at_chunk(c0), g1 = t + 1 >= team ? ng : grain_at_chunk(c1);
+    // (which cannot be asked yet: the other threads may still be writing
+    // their shares' beginnings)
+    const auto [g0, g1] = grains_of_chunks(c0, c1, t, team);
     bool stop = false;
     if (kd != nullptr) {
       // one pass over the thread's grains, a block at a time (in L1): the

@@ -236,12 +236,14 @@ class System {
   template <bool Kick>
   void gather_forces(double tau, int team, int t, bool settled);
   void spatial_sort();
-  /// The first grain of the share that starts at chunk c (its first pair's i).
-  std::size_t grain_at_chunk(std::size_t c) const;
+  /// The grains of thread t of a team of `team` whose share is the chunks
+  /// [c0, c1): from the first i of its share (0 for the first thread) to the
+  /// first i of the next (every grain after it for the last thread).
+  std::pair<std::size_t, std::size_t> grains_of_chunks(std::size_t c0, std::size_t c1, int t, int team) const;
   /// The grains [first, second) that thread t of a team of `team` updates in
   /// the grain loops of an evaluation (the kick-drift pass, the packing, the
-  /// gather): those whose pairs it evaluates (its share of the chunks, in
-  /// share_begin_), so that a grain's data stays in one core's cache from one
+  /// gather): those whose pairs it evaluates (grains_of_chunks of its share,
+  /// in share_begin_), so that a grain's data stays in one core's cache from one
   /// phase to the next; equal ranges when the shares are of another team
   /// size.  Contiguous, in order, covering every grain.  A speed matter:
   /// each grain gets the same arithmetic on any thread.
