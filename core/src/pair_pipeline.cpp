@@ -680,7 +680,7 @@ void evaluate_chunk(const Kernel& K, const std::vector<LawSlot>& laws, ChunkScra
   std::size_t n;
 #if WETDEM_AVX512
   if (K.vector_path) {
-    prefetch_partners(K, p0 + 2 * kChunk);
+    if (K.prefetch) prefetch_partners(K, p0 + 2 * kChunk);
     n = reach_compact_avx512(K, cs, p0, m);
   } else
 #endif

@@ -41,6 +41,10 @@ struct Kernel {
   // cell and step
   double L0, L1, L2, e0, e1, e2, range, dt;
   bool vector_path;  // System::vector_path and compiled in
+  // vector path: prefetch the j grains' packed copies ahead (prefetch_partners):
+  // in a team (many are in the other core's cache) or when the copies exceed
+  // what one core's L2 holds
+  bool prefetch;
 };
 
 /// Per-thread buffers: one chunk, then one batch.  The batch arrays written

@@ -42,6 +42,11 @@ std::size_t split(std::size_t total, const std::vector<double>& w, int team, int
 /// loop of the block to the next).
 constexpr std::size_t kGrainBlock = 256;
 
+/// One thread prefetches the partners' packed copies (pipeline::Kernel::
+/// prefetch) when these are larger than this (N ≈ 11 000): below, they stay
+/// in its L2 from step to step, and the prefetches cost 3 % of the step.
+constexpr std::size_t kPrefetchBytes = std::size_t(1) << 20;
+
 /// The work rate of a thread, smoothed over the steps (the weights of split()).
 void update_rate(double& rate, double units, double seconds) {
   if (!(units > 0.0 && seconds > 0.0)) return;
@@ -500,7 +505,9 @@ void System::evaluate(bool kick, double tau, const KickDrift* kd) {
                  packed_pos_.data()->v, packed_kin_.data()->v,
                  cell.L[0], cell.L[1], cell.L[2], cell.rate(0), cell.rate(1), cell.rate(2),
                  std::max(interaction_range(), closing_band()), dt,
-                 vector_path && vector_path_compiled()};
+                 vector_path && vector_path_compiled(),
+                 vector_path && vector_path_compiled() &&
+                     (nt > 1 || P.size() * (sizeof(pipeline::PackedPos) + sizeof(pipeline::PackedKin)) > kPrefetchBytes)};
   // One team for the whole evaluation.  Thread t evaluates the chunks
   // [c_t, c_t+1) (fixed chunk boundaries, contiguous shares, in chunk order)
   // and adds their pair results to its own sums of the grains (one thread:
