@@ -273,14 +273,16 @@ void System::gather_forces(double tau, int team, int t, bool settled) {
     if constexpr (Kick) kick_grain(ga, g, tau, e0, e1, e2, fx, fy, fz, tx, ty, tz);
   };
   if (!settled) {
-    // the grains of the thread's chunks, as in the packing and the kick-drift,
-    // so that each grain's lines stay with one core
-    // A grain is the thread's own when its first and last pairs are both in
-    // the thread's share [p_lo, p_hi); one without pairs too, whose sum is
-    // the +0 of evaluate's fill, as its force.  The own ones are finished in
-    // one plain loop (the same arithmetic as finish), the others listed.  (Not
-    // `omp simd`: GCC 12's vector version of it broke the determinism tests
-    // with two threads, two runs differing; not investigated further.)
+    // The grains of the thread's chunks, as in the packing and the
+    // kick-drift, so that each grain's lines stay with one core.  A grain is
+    // the thread's own when its first and last pairs are both in the thread's
+    // share [p_lo, p_hi); one without pairs too, whose sum is the +0 of
+    // evaluate's fill, as its force.  The own ones are finished in one plain
+    // loop (the same arithmetic as the end of finish, written out again: with
+    // a lambda shared by both, two threads were 15 % slower), the others
+    // listed.  (Not `omp simd`: GCC 12's vector version of it broke the
+    // determinism tests with two threads, two runs differing; not
+    // investigated further.)
     Scratch& o = *scratch_[static_cast<std::size_t>(t)];
     std::vector<std::uint32_t>& wait = o.shared;
     wait.clear();
