@@ -277,10 +277,10 @@ void System::gather_forces(double tau, int team, int t, bool settled) {
     // kick-drift, so that each grain's lines stay with one core.  A grain is
     // the thread's own when its first and last pairs are both in the thread's
     // share [p_lo, p_hi); one without pairs too, whose sum is the +0 of
-    // evaluate's fill, as its force.  The own ones are finished in one plain
-    // loop (the same arithmetic as the end of finish, written out again: with
-    // a lambda shared by both, two threads were 15 % slower), the others
-    // listed.  (Not `omp simd`: GCC 12's vector version of it broke the
+    // evaluate's fill, as its force.  One plain loop finishes the own ones
+    // (the same arithmetic as the end of finish, written out again: with a
+    // lambda shared by both, two threads were 15 % slower) and lists the
+    // others.  (Not `omp simd`: GCC 12's vector version of it broke the
     // determinism tests with two threads, two runs differing; not
     // investigated further.)
     Scratch& o = *scratch_[static_cast<std::size_t>(t)];
@@ -290,7 +290,6 @@ void System::gather_forces(double tau, int team, int t, bool settled) {
     const long gb = static_cast<long>(g_begin), ge = static_cast<long>(g_end);
     const std::uint32_t p_lo = static_cast<std::uint32_t>(std::min(C.size(), share[t] * kChunk)),
                         p_hi = static_cast<std::uint32_t>(std::min(C.size(), share[t + 1] * kChunk));
-    auto own = [&](long g) { return (first_pair[g] >= p_lo) & (last_pair[g] < p_hi); };
     const double* __restrict S0 = o.sum[0].data();
     const double* __restrict S1 = o.sum[1].data();
     const double* __restrict S2 = o.sum[2].data();
@@ -298,7 +297,7 @@ void System::gather_forces(double tau, int team, int t, bool settled) {
     const double* __restrict S4 = o.sum[4].data();
     const double* __restrict S5 = o.sum[5].data();
     for (long g = gb; g < ge; ++g) {
-      if (own(g)) {
+      if (first_pair[g] >= p_lo && last_pair[g] < p_hi) {
         const double fx = S0[g], fy = S1[g], fz = S2[g], tx = S3[g], ty = S4[g], tz = S5[g];
         Pfx[g] = fx;
         Pfy[g] = fy;
@@ -307,10 +306,10 @@ void System::gather_forces(double tau, int team, int t, bool settled) {
         Pty[g] = ty;
         Ptz[g] = tz;
         if constexpr (Kick) kick_grain(ga, g, tau, e0, e1, e2, fx, fy, fz, tx, ty, tz);
+      } else {
+        wait.push_back(static_cast<std::uint32_t>(g));
       }
     }
-    for (long g = gb; g < ge; ++g)
-      if (!own(g)) wait.push_back(static_cast<std::uint32_t>(g));
     return;
   }
   std::size_t total = 0;
@@ -498,6 +497,7 @@ void System::evaluate(bool kick, double tau, const KickDrift* kd) {
   ContactStore& C = contacts;
   packed_pos_.resize(std::max<std::size_t>(P.size(), 1));
   packed_kin_.resize(std::max<std::size_t>(P.size(), 1));
+  const bool vec = vector_path && vector_path_compiled();
   const Kernel K{P.sx.data(), P.sy.data(), P.sz.data(), P.radius.data(), P.mass.data(),
                  P.vx.data(), P.vy.data(), P.vz.data(), P.wx.data(), P.wy.data(), P.wz.data(),
                  C.i.data(), C.j.data(), C.shx.data(), C.shy.data(), C.shz.data(), pair_ends_.data(), C.state.data(),
@@ -507,9 +507,8 @@ void System::evaluate(bool kick, double tau, const KickDrift* kd) {
                  packed_pos_.data()->v, packed_kin_.data()->v,
                  cell.L[0], cell.L[1], cell.L[2], cell.rate(0), cell.rate(1), cell.rate(2),
                  std::max(interaction_range(), closing_band()), dt,
-                 vector_path && vector_path_compiled(),
-                 vector_path && vector_path_compiled() &&
-                     (nt > 1 || P.size() * (sizeof(pipeline::PackedPos) + sizeof(pipeline::PackedKin)) > kPrefetchBytes)};
+                 vec,
+                 vec && (nt > 1 || P.size() * (sizeof(pipeline::PackedPos) + sizeof(pipeline::PackedKin)) > kPrefetchBytes)};
   // One team for the whole evaluation.  Thread t evaluates the chunks
   // [c_t, c_t+1) (fixed chunk boundaries, contiguous shares, in chunk order)
   // and adds their pair results to its own sums of the grains (one thread:
