@@ -19,6 +19,7 @@
 #include "glass_packing.hpp"
 #include "memory_context.hpp"
 #include "support/equilibrium.hpp"
+#include "support/support.hpp"
 #include "test_support.hpp"
 #include "wetdem/io/checkpoint.hpp"
 
@@ -114,6 +115,47 @@ using test::kA;
 using test::kLoose;
 using test::reference_laws;
 using test::with;
+
+// ---------------------------------------------------------------- the ETA
+
+TEST(ProgressEta, StepsLeftIsTheRecentMedianTimesTheLevelsLeft) {
+  using protocols::steps_left;
+  EXPECT_DOUBLE_EQ(steps_left({}, 300, 4), 1200.0);  // nothing finished: this level's steps stand for one
+  // odd window: median of {9, 1, 5} = 5; this level has 2 of its 5 done
+  EXPECT_DOUBLE_EQ(steps_left({100, 9, 1, 5}, 2, 3, 3), 3.0 + 15.0);
+  // even window: median of {100, 9, 1, 5} = 7; a level past the median has no rest left
+  EXPECT_DOUBLE_EQ(steps_left({100, 9, 1, 5}, 50, 2, 4), 14.0);
+  EXPECT_DOUBLE_EQ(steps_left({7}, 0, 0), 7.0);  // the last level
+}
+
+TEST(ProgressEta, FollowsTheNumberOfStepsOfAReferenceCycle) {
+  // steps of the 57 levels of the N = 4000 reference cycle (recipes/reference.json,
+  // 2026-12-17): the loose packing's collapse up to P* = 0.56 costs ten times
+  // more per level than anything after it
+  const std::vector<long> cycle = {
+      420600, 116400, 262500, 265400, 384300, 401000, 361500, 417900, 297000, 671600, 834200, 912500,
+      147900, 72800,  74000,  49100,  47600,  35600,  52800,  217100, 36700,  39800,  21700,  30500,
+      28300,  34600,  33800,  30500,  26000,  27600,  37700,  32700,  34900,  27600,  33400,  32600,
+      24200,  31700,  36800,  44300,  61500,  45700,  38100,  54200,  60000,  59700,  64000,  55200,
+      40200,  45600,  43400,  23000,  22400,  17500,  13200,  13900,  1500};
+  ASSERT_EQ(cycle.size(), 57u);
+  // after the collapse, at the start of each level up to the last few (whose
+  // unloading levels get cheaper), the estimate is within [0.7, 2] of what
+  // was left; the mean over all finished levels, the former estimate, was 4 to 9 times too high
+  for (std::size_t d = 16; d <= 46; ++d) {
+    const std::vector<long> done(cycle.begin(), cycle.begin() + static_cast<long>(d));
+    double left = 0;
+    for (std::size_t k = d; k < cycle.size(); ++k) left += static_cast<double>(cycle[k]);
+    const double est = protocols::steps_left(done, 0, static_cast<int>(cycle.size() - d - 1));
+    EXPECT_GT(est, 0.7 * left) << "level " << d;
+    EXPECT_LT(est, 2.0 * left) << "level " << d;
+    double mean = 0;
+    for (long x : done) mean += static_cast<double>(x) / static_cast<double>(d);
+    EXPECT_GT(mean * static_cast<double>(cycle.size() - d), 4.0 * left) << "level " << d;
+  }
+}
+
+// ---------------------------------------------------------------- a small cycle
 
 /// Prepares, aggregates and compresses 100 glass beads (P* 0.01 → 100 → 0.01, ×10 per level).
 class SmallCycle : public ::testing::Test {

@@ -19,6 +19,7 @@
 #include <cmath>
 #include <cstdio>
 #include <sstream>
+#include <vector>
 
 #include "support/equilibrium.hpp"
 #include "support/support.hpp"
@@ -122,6 +123,7 @@ class Compress final : public Protocol {
       level_wall_ = wall0 + pace.seconds();
       write_row(t, s, sc, loading, k, Pstar, P);
       steps_total_ += s.step - level_start_step_;
+      level_steps_.push_back(s.step - level_start_step_);
       if (state_files_) {
         char stem[64];
         std::snprintf(stem, sizeof stem, "%s_%02d_Pstar_%.4g", loading ? "load" : "unload", done_, Pstar);
@@ -138,7 +140,7 @@ class Compress final : public Protocol {
     return {{"started", started_},         {"done", done_},
             {"level_started", level_started_}, {"level_start_step", level_start_step_},
             {"level_wall", num(level_wall_)},  {"stage_start_time", num(stage_start_time_)},
-            {"steps_total", steps_total_}};
+            {"steps_total", steps_total_},         {"level_steps", level_steps_}};
   }
   void load_state(const nlohmann::json& j) override {
     if (!j.contains("started")) return;
@@ -149,6 +151,9 @@ class Compress final : public Protocol {
     level_wall_ = std::stod(j["level_wall"].get<std::string>());
     stage_start_time_ = std::stod(j["stage_start_time"].get<std::string>());
     steps_total_ = j["steps_total"].get<long>();
+    // (checkpoints written before the ETA used it have no list: the ETA then
+    // starts from the levels after the resumption)
+    level_steps_ = j.contains("level_steps") ? j["level_steps"].get<std::vector<long>>() : std::vector<long>{};
   }
 
  private:
@@ -171,9 +176,8 @@ class Compress final : public Protocol {
 
   std::string progress_line(bool loading, int k, double Pstar, const EquilibriumResiduals& r, double rate,
                             long level_steps, int total) const {
-    // ETA: the mean steps per level so far (at least this level's) for the levels left.
-    const double mean = done_ > 0 ? double(steps_total_ + level_steps) / (done_ + 1) : double(level_steps);
-    const double left_steps = std::max(0.0, mean * (total - done_) - level_steps);
+    // ETA: the levels left at the median steps of the last five (support.hpp)
+    const double left_steps = steps_left(level_steps_, level_steps, total - done_ - 1);
     char buf[320];
     std::snprintf(buf, sizeof buf, "compress %s %d/%d P*=%.4g | %s | %.0f steps/s | level %ld steps | ETA %s",
                   loading ? "load" : "unload", done_ + 1, total, Pstar, r.text(tol_).c_str(), rate, level_steps,
@@ -216,6 +220,7 @@ class Compress final : public Protocol {
   double level_wall_ = 0.0;
   double stage_start_time_ = 0.0;
   long steps_total_ = 0;
+  std::vector<long> level_steps_;  // steps of each equilibrated level, for the ETA
 };
 
 }  // namespace

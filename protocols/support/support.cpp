@@ -1,6 +1,7 @@
 // Helpers shared by the protocol modules.
 #include "support.hpp"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
@@ -26,6 +27,17 @@ std::string Pace::duration(double s) {
   else
     std::snprintf(buf, sizeof buf, "%d h %02d min", int(s / 3600), int(s / 60) % 60);
   return buf;
+}
+
+double steps_left(const std::vector<long>& finished, long level_steps, int levels_after, std::size_t window) {
+  const double now = static_cast<double>(level_steps);
+  if (finished.empty() || window == 0) return now * std::max(levels_after, 0);
+  std::vector<long> last(finished.end() - static_cast<long>(std::min(window, finished.size())), finished.end());
+  std::sort(last.begin(), last.end());
+  const std::size_t h = last.size() / 2;
+  const double median =
+      last.size() % 2 ? static_cast<double>(last[h]) : 0.5 * (static_cast<double>(last[h - 1]) + last[h]);
+  return std::max(median - now, 0.0) + median * std::max(levels_after, 0);
 }
 
 }  // namespace wetdem::protocols

@@ -4,6 +4,7 @@
 #pragma once
 #include <chrono>
 #include <string>
+#include <vector>
 
 #include "wetdem/integrator.hpp"
 #include "wetdem/protocol.hpp"
@@ -47,5 +48,15 @@ class Pace {
  private:
   std::chrono::steady_clock::time_point t0_;
 };
+
+/// Steps still to go in a stage of equilibrium levels, for the ETA: this
+/// level's rest and `levels_after` more, each at the median of the last
+/// `window` finished levels (`finished`: their steps, in order).  The median
+/// of the recent levels, not the mean of all: the levels of a compression
+/// differ by ten times and more, and those at low P* (the collapse of a loose
+/// packing) cost the most, so a mean over all of them overstates the rest of
+/// a cycle by 4 to 10 times (docs/performance.md, "Time to solution").  Before any
+/// level has finished, this level's steps so far stand for one level.
+double steps_left(const std::vector<long>& finished, long level_steps, int levels_after, std::size_t window = 5);
 
 }  // namespace wetdem::protocols
