@@ -15,7 +15,11 @@ option(WETDEM_NATIVE "Optimise for the build machine's CPU (-march=native)" ON)
 option(WETDEM_TESTS "Build the GoogleTest suite" ON)
 option(WETDEM_BENCH "Build the Google Benchmark suite" ON)
 option(WETDEM_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+option(WETDEM_TSAN "Build with ThreadSanitizer (with clang and LLVM's OpenMP; see scripts/tsan.sh)" OFF)
 
+if(WETDEM_SANITIZE AND WETDEM_TSAN)
+  message(FATAL_ERROR "WETDEM_SANITIZE and WETDEM_TSAN exclude each other: use two build folders")
+endif()
 if(WETDEM_NATIVE AND NOT WETDEM_SANITIZE)
   add_compile_options(-march=native)
 endif()
@@ -23,6 +27,16 @@ add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 if(WETDEM_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
+endif()
+if(WETDEM_TSAN)
+  # ThreadSanitizer knows OpenMP's barriers and locks only through LLVM's
+  # OpenMP run time and its Archer tool (OMP_TOOL_LIBRARIES=libarcher.so at
+  # run time); with GCC's libgomp it reports races that are not there.
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(WARNING "WETDEM_TSAN: use clang (CXX=clang++-14), whose OpenMP run time TSan understands")
+  endif()
+  add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=thread)
 endif()
 
 include(GNUInstallDirs)

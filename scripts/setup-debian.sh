@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Installs what wetdem needs to build, test and plot, from Debian 12 packages.
 # Used by the README's commands and by .ci/run.  Needs root (or sudo).
+#   scripts/setup-debian.sh [--tsan]   (--tsan: also clang and LLVM's OpenMP, for scripts/tsan.sh)
 set -euo pipefail
 packages=(
   build-essential cmake git pkg-config
@@ -8,6 +9,7 @@ packages=(
   libgtest-dev libbenchmark-dev libomp-dev
   gnuplot-nox   # PNG plots of the compression curves
 )
+if [ "${1:-}" = "--tsan" ]; then packages+=(clang-14 libomp-14-dev); fi
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
