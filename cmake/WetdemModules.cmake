@@ -5,7 +5,7 @@
 # modules after find_package(wetdem) (see examples/custom_law).
 #
 # Modules are compiled with WETDEM_SIMD_OPTIONS, which the kernel's force loop
-# (core/src/system.cpp) and its other per-grain loops (neighbour.cpp,
+# (core/src/force_evaluation.cpp) and its other per-grain loops (neighbour.cpp,
 # velocity_verlet.cpp, left to the auto-vectoriser) use too:
 #   -fopenmp-simd        honour `#pragma omp simd` (no OpenMP run time needed);
 #   -fno-math-errno      sqrt need not set errno, so it can be vectorised;

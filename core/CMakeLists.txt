@@ -7,6 +7,7 @@ add_library(wetdem_core SHARED
   src/contact_store.cpp
   src/neighbour.cpp
   src/system.cpp
+  src/force_evaluation.cpp
   src/pair_pipeline.cpp
   src/velocity_verlet.cpp
   src/cell_control.cpp
@@ -17,7 +18,7 @@ add_library(wetdem::core ALIAS wetdem_core)
 # The force loop is written as simd loops; the neighbour list and the
 # integrator are plain per-grain loops.  WETDEM_SIMD_OPTIONS
 # (cmake/WetdemModules.cmake) lets the compiler vectorise all of them.
-set_source_files_properties(src/system.cpp src/pair_pipeline.cpp src/neighbour.cpp src/velocity_verlet.cpp
+set_source_files_properties(src/system.cpp src/force_evaluation.cpp src/pair_pipeline.cpp src/neighbour.cpp src/velocity_verlet.cpp
                             PROPERTIES COMPILE_OPTIONS "${WETDEM_SIMD_OPTIONS}")
 target_include_directories(wetdem_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>

@@ -1,7 +1,7 @@
 // The velocity-Verlet kick of one grain in the deforming cell (private to the
 // kernel), and the first half kick with the drift: used by the force
 // evaluation's passes over the grains (System::kick_drift_and_compute_forces_and_kick
-// and compute_forces_and_kick, system.cpp), so that every path gives the same bits.
+// and compute_forces_and_kick, force_evaluation.cpp), so that every path gives the same bits.
 #pragma once
 
 #include "wetdem/particles.hpp"

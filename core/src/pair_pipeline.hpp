@@ -4,7 +4,7 @@
 // reach are compacted into a ContactBatch, every law of the composition is
 // called once on it, and the pair results go back to the store.  System calls
 // evaluate_chunk() from its thread team and reduces the chunk results in chunk
-// order (system.cpp).
+// order (force_evaluation.cpp).
 #pragma once
 
 #include <cstddef>
