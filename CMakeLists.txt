@@ -33,7 +33,7 @@ if(WETDEM_TSAN)
   # OpenMP run time and its Archer tool (OMP_TOOL_LIBRARIES=libarcher.so at
   # run time); with GCC's libgomp it reports races that are not there.
   if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
-    message(WARNING "WETDEM_TSAN: use clang (CXX=clang++-14), whose OpenMP run time TSan understands")
+    message(FATAL_ERROR "WETDEM_TSAN: use clang (CXX=clang++-14), whose OpenMP run time TSan understands")
   endif()
   add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)
   add_link_options(-fsanitize=thread)

@@ -9,7 +9,7 @@ packages=(
   libgtest-dev libbenchmark-dev libomp-dev
   gnuplot-nox   # PNG plots of the compression curves
 )
-if [ "${1:-}" = "--tsan" ]; then packages+=(clang-14 libomp-14-dev); fi
+if [ "${1:-}" = "--tsan" ]; then packages+=(clang-14 libclang-rt-14-dev libomp-14-dev); fi
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -10,7 +10,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 dir=${1:-build-tsan}
 scripts/setup-debian.sh --tsan
-archer=$(dpkg -L libomp-14-dev | grep '/libarcher\.so$' | head -n 1)
+archer=$(dpkg -L libomp-14-dev 2>/dev/null | grep -m 1 '/libarcher\.so$' || true)
 [ -n "$archer" ] || { echo "tsan: libarcher.so not found (package libomp-14-dev)" >&2; exit 1; }
 CC=clang-14 CXX=clang++-14 cmake -S . -B "$dir" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DWETDEM_TSAN=ON \
   -DWETDEM_BENCH=OFF >/dev/null

@@ -141,7 +141,8 @@ TEST(ProgressEta, FollowsTheNumberOfStepsOfAReferenceCycle) {
   ASSERT_EQ(cycle.size(), 57u);
   // after the collapse, at the start of each level up to the last few (whose
   // unloading levels get cheaper), the estimate is within [0.7, 2] of what
-  // was left; the mean over all finished levels, the former estimate, was 4 to 9 times too high
+  // was left; the former estimate (the mean steps per level, over the finished
+  // levels and the one begun) was 4 to 8 times too high
   for (std::size_t d = 16; d <= 46; ++d) {
     const std::vector<long> done(cycle.begin(), cycle.begin() + static_cast<long>(d));
     double left = 0;
@@ -149,8 +150,8 @@ TEST(ProgressEta, FollowsTheNumberOfStepsOfAReferenceCycle) {
     const double est = protocols::steps_left(done, 0, static_cast<int>(cycle.size() - d - 1));
     EXPECT_GT(est, 0.7 * left) << "level " << d;
     EXPECT_LT(est, 2.0 * left) << "level " << d;
-    double mean = 0;
-    for (long x : done) mean += static_cast<double>(x) / static_cast<double>(d);
+    double mean = 0;  // as it was: steps so far over (levels finished + 1)
+    for (long x : done) mean += static_cast<double>(x) / static_cast<double>(d + 1);
     EXPECT_GT(mean * static_cast<double>(cycle.size() - d), 4.0 * left) << "level " << d;
   }
 }

@@ -151,9 +151,12 @@ class Compress final : public Protocol {
     level_wall_ = std::stod(j["level_wall"].get<std::string>());
     stage_start_time_ = std::stod(j["stage_start_time"].get<std::string>());
     steps_total_ = j["steps_total"].get<long>();
-    // (checkpoints written before the ETA used it have no list: the ETA then
-    // starts from the levels after the resumption)
-    level_steps_ = j.contains("level_steps") ? j["level_steps"].get<std::vector<long>>() : std::vector<long>{};
+    // (a checkpoint written before the ETA used it has no list: the finished
+    // levels then count at their mean)
+    if (j.contains("level_steps"))
+      level_steps_ = j["level_steps"].get<std::vector<long>>();
+    else
+      level_steps_.assign(static_cast<std::size_t>(done_), done_ > 0 ? steps_total_ / done_ : 0);
   }
 
  private:

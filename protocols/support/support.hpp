@@ -55,7 +55,7 @@ class Pace {
 /// of the recent levels, not the mean of all: the levels of a compression
 /// differ by ten times and more, and those at low P* (the collapse of a loose
 /// packing) cost the most, so a mean over all of them overstates the rest of
-/// a cycle by 4 to 10 times (docs/performance.md, "Time to solution").  Before any
+/// a cycle by 4 to 8 times (docs/performance.md, "Time to solution").  Before any
 /// level has finished, this level's steps so far stand for one level.
 double steps_left(const std::vector<long>& finished, long level_steps, int levels_after, std::size_t window = 5);
 
