@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Figs. 2 and 3 of the paper from one or more run folders (their curve.csv),
-# each drawn as its own series, with the paper's regime-II fit for reference.
+# each drawn as its own series, with the paper's regime-II fit for reference
+# (paper_line: read with x = ln P*, solid, and x = log10 P*, dashed).
 #
 #   scripts/reproduction/plot_curves.sh OUT_DIR LABEL::RUN_DIR [LABEL::RUN_DIR ...]
 #
@@ -35,7 +36,7 @@ for arg in "$@"; do
   zczd_cmd+=$(series "$f" unload 9 "title 'zd, $label (unload)'" "linespoints pt $((pt + 1)) dt 2")
   pt=$((pt + 2))
 done
-e_cmd+="(x >= 0.02 && x <= 2 ? -0.3576*log10(x)+0.9727 : NaN) title 'paper, regime II: e = -0.3576 log P* + 0.9727' with lines lw 3 lc rgb 'black'"
+e_cmd+=$(paper_line -0.3576 0.9727 "Fig. 2" black)
 
 gnuplot <<GP
 set terminal pngcairo size 1000,700 font ",12"
@@ -49,7 +50,8 @@ set output '$out/fig2_e_vs_Pstar.png'
 set title "Fig. 2: void ratio over the compression cycle, reference case"
 set ylabel "e"
 set yrange [0.6:2.4]
-plot $e_cmd
+set samples 500
+plot ${e_cmd%, }
 set output '$out/fig3_z_vs_Pstar.png'
 set title "Fig. 3: coordination numbers, reference case"
 set terminal pngcairo size 1400,600 font ",12"

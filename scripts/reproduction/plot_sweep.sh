@@ -2,8 +2,10 @@
 # One figure pair and one summary table for a sweep folder written by
 # `wetdem sweep`: every finished (or partly finished) variant as its own series.
 #
-#   scripts/reproduction/plot_sweep.sh SWEEP_DIR OUT_PREFIX "TITLE" [LABEL::RUN_DIR ...]
+#   scripts/reproduction/plot_sweep.sh [--paper SLOPE:INTERCEPT:LABEL ...] SWEEP_DIR OUT_PREFIX "TITLE" [LABEL::RUN_DIR ...]
 #
+# --paper draws one of the paper's fit lines in the e figure (paper_line in
+# series.sh: x = ln P* solid, x = log10 P* dashed).
 # LABEL::RUN_DIR adds runs made outside the sweep (e.g. the reference value of
 # the swept parameter, run once in another sweep), drawn first.
 # Writes OUT_PREFIX_e.png (e vs P*, loading solid, unloading dashed),
@@ -15,7 +17,9 @@
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 . "$here/series.sh"
-[ $# -ge 3 ] || { echo "usage: $0 SWEEP_DIR OUT_PREFIX TITLE [LABEL::RUN_DIR ...]" >&2; exit 2; }
+paper=() colours=(black gray40)
+while [ "${1:-}" = --paper ]; do paper+=("$2"); shift 2; done
+[ $# -ge 3 ] || { echo "usage: $0 [--paper SLOPE:INTERCEPT:LABEL ...] SWEEP_DIR OUT_PREFIX TITLE [LABEL::RUN_DIR ...]" >&2; exit 2; }
 dir=$1 out=$2 title=$3; shift 3
 [ -f "$dir/status.csv" ] || { echo "plot_sweep: no $dir/status.csv" >&2; exit 1; }
 command -v gnuplot >/dev/null || { echo "plot_sweep: gnuplot is not installed (scripts/setup-debian.sh installs it)" >&2; exit 1; }
@@ -46,8 +50,13 @@ while IFS=$'\t' read -r v st; do
   else echo "plot_sweep: $v has no level in curve.csv yet, skipped" >&2; fi
 done < <(awk -F'"' 'NR > 1 { split($3, t, ","); print $2 "\t" t[2] }' "$dir/status.csv")
 [ $c -gt 0 ] || { rm -f "$summary"; echo "plot_sweep: no variant of $dir has a curve yet" >&2; exit 1; }
+k=0
+for l in ${paper[@]+"${paper[@]}"}; do
+  IFS=: read -r slope intercept name <<< "$l"
+  e_cmd+=$(paper_line "$slope" "$intercept" "$name" "${colours[k % 2]}"); k=$((k + 1))
+done
 
-plot() {  # png title ylabel commands
+plot() {  # png title ylabel commands [settings]
   gnuplot <<GP
 set terminal pngcairo size 1000,700 font ",12"
 set output '$1'
@@ -59,9 +68,11 @@ set logscale x
 set format x "10^{%L}"
 set grid
 set key outside right top
+set samples 500
+${5:-}
 plot ${4%, }
 GP
 }
-plot "${out}_e.png" "$title: e (loading solid, unloading dashed)" "void ratio e" "$e_cmd"
+plot "${out}_e.png" "$title: e (loading solid, unloading dashed)" "void ratio e" "$e_cmd" "set yrange [0.6:2.4]"
 plot "${out}_zczd.png" "$title: zc (solid) and zd (dashed); open points: unloading" "zc, zd" "$z_cmd"
 echo "plot_sweep: ${out}_e.png, ${out}_zczd.png, $summary ($c variants)"
