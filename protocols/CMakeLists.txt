@@ -2,7 +2,8 @@
 add_library(wetdem_protocol_support STATIC
   support/support.cpp
   support/equilibrium.cpp
-  support/clusters.cpp)
+  support/clusters.cpp
+  support/rattlers.cpp)
 target_include_directories(wetdem_protocol_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(wetdem_protocol_support PUBLIC wetdem_core)
 

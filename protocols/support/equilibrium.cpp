@@ -33,7 +33,7 @@ double force_scale(const System& s, const Scales& sc) {
   return std::max(F0, std::abs(P) * sc.a * sc.a);
 }
 
-EquilibriumResiduals residuals(const System& s, const Scales& sc) {
+EquilibriumResiduals residuals(const System& s, const Scales& sc, const std::vector<char>* left_out) {
   const double F1 = force_scale(s, sc), a = sc.a;
   EquilibriumResiduals r;
   r.force = s.max_force() / F1;
@@ -48,8 +48,22 @@ EquilibriumResiduals residuals(const System& s, const Scales& sc) {
   // Without it a cell swinging through its target would pass as equilibrated.
   double ldot2 = 0.0;
   for (int ax = 0; ax < 3; ++ax) ldot2 += s.cell.Ldot[ax] * s.cell.Ldot[ax];
-  const double affine = s.total_mass() / 24.0 * ldot2;
-  r.kinetic = (s.kinetic_energy() + affine) / static_cast<double>(s.particles.size()) / (F1 * a);
+  if (!left_out) {
+    const double affine = s.total_mass() / 24.0 * ldot2;
+    r.kinetic = (s.kinetic_energy() + affine) / static_cast<double>(s.particles.size()) / (F1 * a);
+    return r;
+  }
+  const Particles& P = s.particles;
+  double e = 0.0, m = 0.0;
+  std::size_t n = 0;
+  for (std::size_t g = 0; g < P.size(); ++g) {
+    if ((*left_out)[g]) continue;
+    e += 0.5 * P.mass[g] * (P.vx[g] * P.vx[g] + P.vy[g] * P.vy[g] + P.vz[g] * P.vz[g]) +
+         0.5 * P.inertia[g] * (P.wx[g] * P.wx[g] + P.wy[g] * P.wy[g] + P.wz[g] * P.wz[g]);
+    m += P.mass[g];
+    ++n;
+  }
+  r.kinetic = n ? (e + m / 24.0 * ldot2) / static_cast<double>(n) / (F1 * a) : 0.0;
   return r;
 }
 

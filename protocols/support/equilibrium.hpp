@@ -5,11 +5,14 @@
 //   (ii)  |T_i| < tol_moment · F1 a      for every grain,
 //   (iii) |σ_αα − Σ_α| < tol_stress · F1/a²  for every stress-controlled axis,
 //   (iv)  E_kin / N < tol_kinetic · F1 a, E_kin of the whole grain velocities
-//         (fluctuation v' and the affine field of the moving cell, (M/24) Σ L̇²).
+//         (fluctuation v' and the affine field of the moving cell, (M/24) Σ L̇²),
+//         over all grains or, given a mask, over the grains it counts (compress
+//         leaves out the rattlers of a cohesionless packing: rattlers.hpp).
 // (The paper writes F1/a for (iii); a stress needs F1/a².)  Residuals are
 // reported divided by their scale, so each is compared with its tolerance.
 #pragma once
 #include <string>
+#include <vector>
 
 #include "wetdem/params.hpp"
 #include "wetdem/protocol.hpp"
@@ -43,7 +46,9 @@ struct EquilibriumResiduals {
 /// or of the measured stress when no axis is stress controlled).
 double force_scale(const System& s, const Scales& sc);
 /// The four residuals at the current state (stress residual only over the
-/// stress-controlled axes; 0 when none).
-EquilibriumResiduals residuals(const System& s, const Scales& sc);
+/// stress-controlled axes; 0 when none).  `left_out` (optional, per grain):
+/// grains whose kinetic energy (iv) does not count, N and M being those of the
+/// others.
+EquilibriumResiduals residuals(const System& s, const Scales& sc, const std::vector<char>* left_out = nullptr);
 
 }  // namespace wetdem::protocols
