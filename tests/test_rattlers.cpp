@@ -1,11 +1,14 @@
-// Rattlers removed recursively (protocols/support/rattlers.hpp) and the
-// kinetic criterion (iv) without them.
+// Rattlers removed recursively (protocols/support/rattlers.hpp), the kinetic
+// criterion (iv) without them, and a cohesionless packing compressed and
+// decompressed to equilibrium at every level (paper Fig. 2(b)).
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
 #include <vector>
 
+#include "glass_packing.hpp"
+#include "memory_context.hpp"
 #include "support/equilibrium.hpp"
 #include "support/rattlers.hpp"
 #include "test_support.hpp"
@@ -152,6 +155,60 @@ TEST(Rattlers, KineticCriterionCanLeaveThemOut) {
   double m = 0;
   for (int k = 0; k < 8; ++k) m += out[k] ? 0.0 : s.particles.mass[k];
   EXPECT_NEAR(protocols::residuals(s, sc, &out).kinetic, m / 24.0 * 1e-6 / 6, 1e-20);
+}
+
+// ------------------------------------------------------------ a dry cycle
+
+TEST(DryCompression, EveryLevelEquilibratesAndTheCycleIsNearlyReversible) {
+  // 150 dry glass beads (the reference laws without the meniscus, F0 kept as
+  // the pressure unit), a gas at Φ0 = 0.45 compressed P* 0.01 → 10 → 0.01,
+  // with the paper's tolerances.
+  const std::size_t n = 150;
+  System s;
+  std::vector<test::Grain> g(n, test::Grain{{0, 0, 0}, 0.5 * test::kA});
+  auto laws = test::reference_laws(1e-4);
+  laws.pop_back();  // no capillary_maugis
+  test::setup(s, {1, 1, 1}, g, laws, 2500.0, 0.2 * test::kA);
+  s.time_step = TimeStepPolicy{0.0, 0.2, 1e-6};
+  s.dt = 1e-8;
+  test::MemoryContext ctx(s, test::glass_scales(), 3);
+  test::make_protocol("prepare_gas", {{"phi0", 0.45}})->run(ctx);
+  // steps per level: measured 121300 for the first (the gas jams), 8700-23900 after
+  const long budget = 250000;
+  test::make_protocol("compress",
+                      {{"P_star_min", 1e-2}, {"P_star_max", 10.0}, {"factor", 10.0}, {"level_max_steps", budget}})
+      ->run(ctx);
+  const auto& t = ctx.table("curve.csv");
+  ASSERT_EQ(t.rows.size(), 7u);
+  const auto e = t.column("e"), zs = t.column("z_star"), xr = t.column("rattlers_star"), zc = t.column("zc");
+  const auto zd = t.column("zd");
+  for (std::size_t k = 0; k < e.size(); ++k) {
+    SCOPED_TRACE("level " + std::to_string(k));
+    EXPECT_EQ(zd[k], 0.0) << "no meniscus";
+    // a frictional (mu = 0.3) random packing assembled by compression: e from
+    // 0.60 to 0.76 (Phi 0.57-0.625; measured 0.675-0.678), well above random
+    // close packing (0.56) and far below the wet aggregates (2.3)
+    EXPECT_GT(e[k], 0.60);
+    EXPECT_LT(e[k], 0.76);
+    // backbone between isostatic with friction (4) and without (6)
+    EXPECT_GT(zs[k], 4.0);
+    EXPECT_LT(zs[k], 6.0);
+    EXPECT_GT(xr[k], 0.0);
+    EXPECT_LT(xr[k], 0.25);
+    EXPECT_GE(zs[k], zc[k]) << "removing rattlers can only raise the mean";
+  }
+  for (int k = 1; k < 4; ++k) EXPECT_LE(e[k], e[k - 1] + 1e-12);
+  // Fig. 2(b): cohesionless loading and unloading branches are not distinguishable
+  // (measured: 3e-4 e; the wet cycle compacts by a factor 3)
+  for (int k = 0; k < 3; ++k) EXPECT_NEAR(e[6 - k], e[k], 5e-3 * e[k]) << "P* = " << t.column("P_star")[k];
+  // The last level ended with its rattlers still moving: counted over every
+  // grain, (iv) would not be met (measured 3.8e-7 against 1e-7, the backbone
+  // 3.6e-9).
+  const protocols::EquilibriumTolerances tol;
+  const Scales sc = test::glass_scales();
+  const Backbone b = find_backbone(s, 2);
+  EXPECT_LT(protocols::residuals(s, sc, &b.rattler).kinetic, tol.kinetic);
+  EXPECT_GT(protocols::residuals(s, sc).kinetic, tol.kinetic);
 }
 
 }  // namespace

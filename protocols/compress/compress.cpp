@@ -12,16 +12,27 @@
 //   triaxial    Σ_axis = P, the other two at lateral_P_star · F0/a²
 //
 // curve.csv columns: branch,level,P_star,P,e,phi,z,zc,zd,rattlers,kappa,
-//   steps,time,wall_s,sigma_xx,sigma_yy,sigma_zz,L1,L2,L3,dt
+//   steps,time,wall_s,sigma_xx,sigma_yy,sigma_zz,L1,L2,L3,dt,z_star,rattlers_star
 // (e = 1/Φ − 1; z = zc + zd interactions per grain; rattlers = fraction of
 // grains without any contact or meniscus; steps and wall_s spent on the level;
-// time = simulated time since the start of the stage).
+// time = simulated time since the start of the stage; z_star = contacts per
+// grain of the backbone and rattlers_star = the fraction of rattlers, removed
+// recursively with fewer than `min_contacts` contacts: rattlers.hpp).
+//
+// Criterion (iv) in a cohesionless packing: a rattler carries no load, and
+// the spin of one without contact is damped by nothing (with one contact,
+// only by zeta_roll), so its kinetic energy need not decay and a level may
+// never end (docs/model-choices.md).  With `kinetic_grains` = non_rattlers,
+// (iv) counts the grains of the backbone only, the rattlers being those of z*
+// (Agnolin & Roux 2007); auto takes it when no law of the composition is
+// cohesive, and all grains (the paper's criterion) when one is.
 #include <cmath>
 #include <cstdio>
 #include <sstream>
 #include <vector>
 
 #include "support/equilibrium.hpp"
+#include "support/rattlers.hpp"
 #include "support/support.hpp"
 #include "wetdem/module.hpp"
 
@@ -41,6 +52,10 @@ const ParamSpec kParams[] = {
     int_param("check_every", 100, 1, 1e9, "steps between equilibrium checks"),
     int_param("level_max_steps", 50000000, 1, 1e15, "step budget of one level; exceeded = the run stops with an error"),
     WETDEM_EQUILIBRIUM_PARAMS,
+    choice_param("kinetic_grains", "auto|all|non_rattlers",
+                 "grains whose kinetic energy counts in (iv); auto: non_rattlers without a cohesive law, else all"),
+    int_param("min_contacts", 0, 0, 12,
+              "a grain with fewer contacts in the backbone is a rattler (0: 2 with a friction law, 4 without)"),
     bool_param("state_files", true, "write a state file (VTK/OVITO) at every equilibrated level"),
     text_param("output", "curve.csv", "table of the equilibrated levels"),
 };
@@ -58,6 +73,8 @@ class Compress final : public Protocol {
         check_every_(p.integer("check_every")),
         max_steps_(p.integer("level_max_steps")),
         tol_(EquilibriumTolerances::from(p)),
+        kinetic_grains_(p.text("kinetic_grains")),
+        min_contacts_(static_cast<int>(p.integer("min_contacts"))),
         state_files_(p.flag("state_files")),
         output_(p.text("output")) {
     if (pmax_ < pmin_) throw ParamError("P_star_max", "must be >= P_star_min");
@@ -83,7 +100,9 @@ class Compress final : public Protocol {
     }
     TableOutput& t = ctx.table(output_, {"branch", "level", "P_star", "P", "e", "phi", "z", "zc", "zd", "rattlers",
                                          "kappa", "steps", "time", "wall_s", "sigma_xx", "sigma_yy", "sigma_zz", "L1",
-                                         "L2", "L3", "dt"});
+                                         "L2", "L3", "dt", "z_star", "rattlers_star"});
+    const int min_contacts = min_contacts_ > 0 ? min_contacts_ : default_min_contacts(s);
+    const bool skip_rattlers = kinetic_grains_ == "non_rattlers" || (kinetic_grains_ == "auto" && !cohesive(s));
     const int total = n_load_ + (unload_ ? n_load_ - 1 : 0);
     while (done_ < total) {
       const bool loading = done_ < n_load_;
@@ -104,7 +123,8 @@ class Compress final : public Protocol {
       const long first = s.step;
       for (;;) {
         if ((s.step - level_start_step_) % check_every_ == 0) {
-          const EquilibriumResiduals r = residuals(s, sc);
+          const EquilibriumResiduals r =
+              skip_rattlers ? residuals_without_rattlers(s, sc, min_contacts) : residuals(s, sc);
           if (r.met(tol_)) break;
           level_wall_ = wall0 + pace.seconds();
           const double rate = (s.step - first) / std::max(pace.seconds(), 1e-9);
@@ -121,7 +141,7 @@ class Compress final : public Protocol {
         advance(ctx, (s.step + 1 - level_start_step_) % check_every_ == 0);
       }
       level_wall_ = wall0 + pace.seconds();
-      write_row(t, s, sc, loading, k, Pstar, P);
+      write_row(t, s, sc, loading, k, Pstar, P, find_backbone(s, min_contacts));
       steps_total_ += s.step - level_start_step_;
       level_steps_.push_back(s.step - level_start_step_);
       if (state_files_) {
@@ -189,8 +209,19 @@ class Compress final : public Protocol {
     return buf;
   }
 
-  void write_row(TableOutput& t, const System& s, const Scales& sc, bool loading, int k, double Pstar,
-                 double P) const {
+  static EquilibriumResiduals residuals_without_rattlers(const System& s, const Scales& sc, int min_contacts) {
+    const Backbone b = find_backbone(s, min_contacts);
+    return residuals(s, sc, &b.rattler);
+  }
+
+  static bool cohesive(const System& s) {
+    for (const LawSlot& l : s.laws())
+      if (l.law->roles() & kRoleCohesion) return true;
+    return false;
+  }
+
+  void write_row(TableOutput& t, const System& s, const Scales& sc, bool loading, int k, double Pstar, double P,
+                 const Backbone& b) const {
     const double N = static_cast<double>(s.particles.size());
     const auto& c = s.counts();
     const double phi = s.solid_fraction();
@@ -202,7 +233,7 @@ class Compress final : public Protocol {
                  num(2.0 * (c.touching + c.distant) / N), num(2.0 * c.touching / N), num(2.0 * c.distant / N),
                  num(rattlers / N), num(sc.kappa(P)), num(s.step - level_start_step_), num(s.time - stage_start_time_),
                  num(level_wall_), num(sig[0]), num(sig[1]), num(sig[2]), num(s.cell.L[0]), num(s.cell.L[1]),
-                 num(s.cell.L[2]), num(s.dt)});
+                 num(s.cell.L[2]), num(s.dt), num(b.z_star()), num(b.rattler_fraction())});
   }
 
   double pmin_, pmax_, factor_;
@@ -212,6 +243,8 @@ class Compress final : public Protocol {
   double lateral_;
   long long check_every_, max_steps_;
   EquilibriumTolerances tol_;
+  std::string kinetic_grains_;
+  int min_contacts_;
   bool state_files_;
   std::string output_;
   int n_load_ = 0;
