@@ -1,11 +1,13 @@
 // `aggregate` — MODEL.md §6 (b)+(c), paper sec. 3.1: the grains are launched
 // with Gaussian random velocities of quadratic mean V0 = (V0/V*)·V* and zero
-// total momentum, and move at constant cell size with the recipe's contact
-// laws: they collide, stick and form growing aggregates, until all grains are
-// connected in one cluster (contacts and menisci) and the state meets the
-// equilibrium criterion of §5 (the stress condition does not apply at fixed
-// cell).  Logged in DIR/aggregation.csv every `check_every` steps: clusters,
-// largest cluster, zc, zd, the residuals; at the end, zc and zd.
+// total momentum (`V0_convention` = component_sd: V0 is the standard deviation
+// of each velocity component instead, the quadratic mean √3 V0), and move at
+// constant cell size with the recipe's contact laws: they collide, stick and
+// form growing aggregates, until all grains are connected in one cluster
+// (contacts and menisci) and the state meets the equilibrium criterion of §5
+// (the stress condition does not apply at fixed cell).  Logged in
+// DIR/aggregation.csv every `check_every` steps: clusters, largest cluster,
+// zc, zd, the residuals; at the end, zc and zd.
 #include <cmath>
 #include <sstream>
 
@@ -22,8 +24,11 @@ using namespace wetdem::protocols;
 
 const ParamSpec kParams[] = {
     real_param("V0_over_V_star", "1", 0.2041, 0.0, kUnbounded,
-               "quadratic mean of the initial velocities in units of V* = sqrt(F0 D_r / m) (eq. 3)"),
-    real_param("V0", "m/s", 0.0, 0.0, kUnbounded, "quadratic mean velocity in m/s (overrides V0_over_V_star if > 0)"),
+               "initial agitation V0 (see V0_convention) in units of V* = sqrt(F0 D_r / m) (eq. 3)"),
+    real_param("V0", "m/s", 0.0, 0.0, kUnbounded, "V0 in m/s (overrides V0_over_V_star if > 0)"),
+    choice_param("V0_convention", "rms_speed|component_sd",
+                 "what V0 is: rms_speed = quadratic mean of the speed (sqrt(3) sigma); component_sd = the standard "
+                 "deviation sigma of each component (rms relative speed of two grains sqrt(6) sigma)"),
     int_param("check_every", 1000, 1, 1e9, "steps between cluster / equilibrium checks (and log rows)"),
     int_param("max_steps", 200000000, 1, 1e15, "step budget: the run stops with an error if not aggregated"),
     WETDEM_EQUILIBRIUM_PARAMS,
@@ -35,6 +40,7 @@ class Aggregate final : public Protocol {
   explicit Aggregate(const ParamValues& p)
       : v0_ratio_(p.real("V0_over_V_star")),
         v0_abs_(p.real("V0")),
+        component_sd_(p.text("V0_convention") == "component_sd"),
         check_every_(p.integer("check_every")),
         max_steps_(p.integer("max_steps")),
         tol_(EquilibriumTolerances::from(p)),
@@ -112,7 +118,8 @@ class Aggregate final : public Protocol {
   }
 
  private:
-  /// Gaussian velocities, zero momentum, quadratic mean exactly V0.
+  /// Gaussian velocities, zero momentum, quadratic mean exactly V0 (or √3 V0:
+  /// component_sd, the mean square of the 3N components then exactly V0²).
   void launch(RunContext& ctx) {
     System& s = ctx.system();
     Particles& P = s.particles;
@@ -140,7 +147,8 @@ class Aggregate final : public Protocol {
       v2 += P.vx[k] * P.vx[k] + P.vy[k] * P.vy[k] + P.vz[k] * P.vz[k];
     }
     // (One grain, or V0 = 0: zero momentum leaves nothing to scale.)
-    const double f = V0 > 0 && v2 > 0 ? V0 / std::sqrt(v2 / static_cast<double>(P.size())) : 0.0;
+    const double rms = component_sd_ ? std::sqrt(3.0) * V0 : V0;
+    const double f = V0 > 0 && v2 > 0 ? rms / std::sqrt(v2 / static_cast<double>(P.size())) : 0.0;
     for (std::size_t k = 0; k < P.size(); ++k) {
       P.vx[k] *= f;
       P.vy[k] *= f;
@@ -152,10 +160,11 @@ class Aggregate final : public Protocol {
     start_step_ = s.step;
     start_time_ = s.time;
     ctx.log("aggregate: V0 = " + num(V0) + " m/s (V0/V* = " + num(V0 / sc.V_star()) + ", V* = " + num(sc.V_star()) +
-            " m/s)");
+            " m/s), " + (component_sd_ ? "the standard deviation of each component" : "the quadratic mean speed"));
   }
 
   double v0_ratio_, v0_abs_;
+  bool component_sd_;
   long long check_every_, max_steps_;
   EquilibriumTolerances tol_;
   bool state_file_;
