@@ -38,6 +38,8 @@ done
 for s in reference_seeds reference_seeds_dt reference_seeds_f02 table1_phi0 table1_V0 table1_Vm rolling rolling_none finite_size; do
   "$wetdem" sweep "recipes/sweeps/$s.json" --out "$runs/$s" -j "$jobs" || failed+=("$s")
 done
+# Fig. 2(b): the cohesionless cycle at N = 300 (about a minute on one thread).
+run dry_300 recipes/dry.json --set /particles/count=300 --threads 1 || failed+=(dry_300)
 run reference_4000 recipes/reference.json --threads "$jobs" || failed+=(reference_4000)
 if [ ${#failed[@]} -gt 0 ]; then
   echo "run_all: FAILED: ${failed[*]} (see their log.txt / status.csv; run again to resume)" >&2
