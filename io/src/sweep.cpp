@@ -6,6 +6,7 @@
 #include <map>
 #include <sstream>
 
+#include "wetdem/io/checkpoint.hpp"
 #include "wetdem/io/files.hpp"
 #include "wetdem/io/json_check.hpp"
 #include "wetdem/io/recipe.hpp"
@@ -171,7 +172,8 @@ std::size_t gather_results(const Sweep& s, const fs::path& dir, const fs::path& 
   std::size_t gathered = 0;
   for (const auto& v : s.variants) {
     const fs::path t = dir / v.name / s.table;
-    if (!fs::exists(dir / v.name / "DONE") || !fs::exists(t)) continue;
+    if (!fs::exists(dir / v.name / "DONE") || !fs::exists(t) || run_folder_identity(dir / v.name) != v.identity)
+      continue;
     std::stringstream in(read_file(t));
     std::string line;
     if (!std::getline(in, line)) continue;
@@ -189,6 +191,30 @@ std::size_t gather_results(const Sweep& s, const fs::path& dir, const fs::path& 
   }
   write_file_atomic(out, csv.str());
   return gathered;
+}
+
+std::string run_folder_identity(const fs::path& run_dir) {
+  if (!fs::exists(run_dir / "run.json")) return "";
+  return identity_of(json::parse(read_file(run_dir / "run.json")));
+}
+
+VariantState variant_state(const SweepVariant& v, const fs::path& dir) {
+  const fs::path run_dir = dir / v.name;
+  const std::string identity = run_folder_identity(run_dir);
+  if (identity.empty()) return VariantState::pending;
+  if (identity != v.identity) return VariantState::foreign;
+  if (fs::exists(run_dir / "DONE")) return VariantState::done;
+  // A run writes a last checkpoint when its last stage has ended (stage = the
+  // number of stages); one written before or during a stage has a smaller stage.
+  if (!fs::exists(run_dir / "checkpoint.bin")) return VariantState::started;
+  try {
+    const json meta = CheckpointReader(run_dir / "checkpoint.bin").get_json("meta");
+    const json run = json::parse(read_file(run_dir / "run.json"));
+    const std::size_t stages = run.contains("protocol") ? run["protocol"].size() : 0;
+    if (stages > 0 && meta.at("stage").get<std::size_t>() == stages) return VariantState::done;
+  } catch (const std::exception&) {
+  }
+  return VariantState::started;
 }
 
 }  // namespace wetdem::io

@@ -48,4 +48,18 @@ Sweep load_sweep(const std::filesystem::path& file);
 /// variants gathered.
 std::size_t gather_results(const Sweep& s, const std::filesystem::path& dir, const std::filesystem::path& out);
 
+/// The identity of the recipe a run folder holds (the hash of its run.json,
+/// as SweepVariant::identity), "" when it holds no run.json.
+std::string run_folder_identity(const std::filesystem::path& run_dir);
+
+/// What a variant's folder DIR/<name> holds, whoever ran it (`sweep -j`,
+/// `sweep --index`, or the `wetdem run` line of `sweep --list`).
+enum class VariantState {
+  pending,  ///< no run.json: not started
+  started,  ///< this variant's run, not finished (running, stopped or failed)
+  done,     ///< finished: DONE, or its last checkpoint is past the last stage
+  foreign,  ///< run.json holds another recipe than the variant's
+};
+VariantState variant_state(const SweepVariant& v, const std::filesystem::path& dir);
+
 }  // namespace wetdem::io
