@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # Installs what wetdem needs to build, test and plot, from Debian 12 packages.
 # Used by the README's commands and by .ci/run.  Needs root (or sudo).
-#   scripts/setup-debian.sh [--tsan]   (--tsan: also clang and LLVM's OpenMP, for scripts/tsan.sh)
+#   scripts/setup-debian.sh [--tsan] [--cluster]
+#     --tsan:    also clang and LLVM's OpenMP, for scripts/tsan.sh
+#     --cluster: also Slurm, munge, GNU parallel and Snakemake, for tests/cluster/run_engines.sh
 set -euo pipefail
 packages=(
   build-essential cmake git pkg-config
@@ -9,7 +11,13 @@ packages=(
   libgtest-dev libbenchmark-dev libomp-dev
   gnuplot-nox   # PNG plots of the compression curves
 )
-if [ "${1:-}" = "--tsan" ]; then packages+=(clang-14 libclang-rt-14-dev libomp-14-dev); fi
+for flag in "$@"; do
+  case "$flag" in
+    --tsan) packages+=(clang-14 libclang-rt-14-dev libomp-14-dev) ;;
+    --cluster) packages+=(slurm-wlm munge parallel snakemake) ;;
+    *) echo "setup-debian.sh: unknown option $flag" >&2; exit 2 ;;
+  esac
+done
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
