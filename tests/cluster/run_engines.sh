@@ -2,9 +2,10 @@
 # A 4-variant N = 100 sweep on the real engines, each compared with the same
 # sweep run in process (`wetdem sweep -j 2`):
 #   1. Slurm: a job array on a one-node cluster started here (munged, slurmctld,
-#      slurmd on localhost, generated config); one task is cancelled mid-run
-#      (scancel), the re-submission runs only that one, it resumes from its
-#      checkpoint; `--collect` gives the same results.csv;
+#      slurmd on localhost, generated config); one task is requeued mid-run (as
+#      a preemption does) and resumes from its checkpoint; another is cancelled
+#      mid-run (scancel), the re-submission runs only that one, it resumes;
+#      `--collect` gives the same results.csv;
 #   2. GNU parallel on `--list`: one variant's run is stopped mid-run (SIGTERM),
 #      a second pass resumes it;
 #   3. the shipped Snakemake workflow (scripts/cluster/Snakefile), run once.
@@ -16,7 +17,7 @@ root=$(cd "$(dirname "$0")/../.." && pwd)
 build=$(cd "${1:-$root/build}" && pwd)
 if [ "$(id -u)" -ne 0 ]; then exec sudo -E "$0" "$build"; fi
 wetdem=$build/bin/wetdem
-for c in "$wetdem" munged slurmctld slurmd sbatch squeue scancel parallel snakemake /usr/bin/python3; do
+for c in "$wetdem" munged slurmctld slurmd sbatch squeue scancel scontrol sinfo parallel snakemake /usr/bin/python3; do
   command -v "$c" >/dev/null || { echo "engines: $c not found (scripts/setup-debian.sh --cluster)" >&2; exit 1; }
 done
 work=$(mktemp -d /tmp/wetdem-engines.XXXXXX)
@@ -71,7 +72,8 @@ EOF
 sweep=$work/sweep.json
 mapfile -t names < <("$wetdem" sweep "$sweep" --out "$work/list" --list | cut -f2)
 [ "${#names[@]}" -eq 4 ] || fail "--list gave ${#names[@]} variants, not 4"
-victim=${names[1]}  # the variant stopped mid-run
+victim=${names[1]}     # the variant stopped mid-run
+preempted=${names[2]}  # on Slurm, the variant requeued mid-run (as a preemption does)
 
 # results.csv without its columns of wall-clock time: the physics
 physics() {
@@ -118,12 +120,17 @@ daemons+=($!)
 until_true 20 test -S "$work/munge/socket" || fail "munged did not start"
 host=$(hostname -s)
 node=$(slurmd -C | head -n 1 | sed "s/^NodeName=[^ ]*/NodeName=$host NodeAddr=127.0.0.1/; s/ UpTime=.*//")
+read -r port1 port2 < <(/usr/bin/python3 -c '
+import socket
+s = [socket.socket() for _ in range(2)]
+for x in s: x.bind(("127.0.0.1", 0))
+print(*[x.getsockname()[1] for x in s])')  # two free ports
 export SLURM_CONF=$work/slurm/slurm.conf
 cat >"$SLURM_CONF" <<EOF
 ClusterName=wetdemtest
 SlurmctldHost=$host(127.0.0.1)
-SlurmctldPort=26817
-SlurmdPort=26818
+SlurmctldPort=$port1
+SlurmdPort=$port2
 AuthType=auth/munge
 AuthInfo=socket=$work/munge/socket
 CredType=cred/munge
@@ -171,10 +178,18 @@ job=$(submit 1) || fail "sbatch"
 grep -q "^#SBATCH --array=0-3%2$" "$work/slurm/script.1" || fail "the array is not 0-3%2"
 say "slurm: job array $job submitted, waiting for $victim to be mid-run"
 until_true 180 mid_run "$out" "$victim" || fail "$victim did not reach the compression"
-index=$(("$wetdem" sweep "$sweep" --out "$out" --list || true) | awk -F'\t' -v n="$victim" '$2 == n {print $1}')
+index=1
 scancel "${job}_$index"
 say "slurm: scancel ${job}_$index"
+# A preemption in REQUEUE mode: SIGTERM, then the task runs again (at once here).
+until_true 180 mid_run "$out" "$preempted" || fail "$preempted did not reach the compression"
+scontrol requeue "${job}_2"
+sleep 1
+scontrol update JobId="${job}_2" StartTime=now
+say "slurm: scontrol requeue ${job}_2"
 until_true 300 finished "$job" || fail "the job array did not end"
+resumed "$out" "$preempted" || fail "$preempted did not resume from its checkpoint after its requeue"
+[ -e "$out/$preempted/DONE" ] || fail "$preempted did not finish after its requeue"
 [ ! -e "$out/$victim/DONE" ] || fail "$victim finished although cancelled"
 set +e; "$wetdem" sweep "$sweep" --out "$out" --collect 2>"$work/slurm/collect.1"; st=$?; set -e
 [ "$st" -eq 1 ] || fail "--collect with a variant unfinished: exit $st, not 1"
@@ -185,7 +200,7 @@ until_true 300 finished "$job2" || fail "the re-submitted array did not end"
 "$wetdem" sweep "$sweep" --out "$out" --collect 2>"$work/slurm/collect.2" || fail "--collect: $(cat "$work/slurm/collect.2")"
 resumed "$out" "$victim" || fail "$victim did not resume from its checkpoint"
 same_physics "$out" || fail "Slurm's results differ from the in-process sweep's"
-say "slurm: results identical after a cancelled and resumed task ($((SECONDS - t0)) s)"
+say "slurm: results identical after a requeued task and a cancelled one re-submitted ($((SECONDS - t0)) s)"
 
 # ---- 2. GNU parallel on --list
 out=$work/parallel
