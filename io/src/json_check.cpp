@@ -12,6 +12,81 @@ using nlohmann::json;
 
 std::string fmt(double x) { return shortest(x); }
 
+std::string pointer_token(const std::string& key) {
+  std::string t;
+  for (char c : key) {
+    if (c == '~') t += "~0";
+    else if (c == '/') t += "~1";
+    else t += c;
+  }
+  return t;
+}
+
+namespace {
+
+/// Length of the valid UTF-8 sequence at s[k], 0 if it is not one (RFC 3629:
+/// no overlong forms, no surrogates, nothing above U+10FFFF).
+std::size_t utf8_length(const std::string& s, std::size_t k) {
+  const auto b = [&](std::size_t i) { return static_cast<unsigned char>(s[i]); };
+  const unsigned char c = b(k);
+  if (c < 0x80) return 1;
+  std::size_t n;
+  unsigned char lo = 0x80, hi = 0xBF;
+  if (c >= 0xC2 && c <= 0xDF) n = 2;
+  else if (c >= 0xE0 && c <= 0xEF) {
+    n = 3;
+    if (c == 0xE0) lo = 0xA0;
+    if (c == 0xED) hi = 0x9F;
+  } else if (c >= 0xF0 && c <= 0xF4) {
+    n = 4;
+    if (c == 0xF0) lo = 0x90;
+    if (c == 0xF4) hi = 0x8F;
+  } else {
+    return 0;
+  }
+  if (k + n > s.size()) return 0;
+  if (b(k + 1) < lo || b(k + 1) > hi) return 0;
+  for (std::size_t i = 2; i < n; ++i)
+    if (b(k + i) < 0x80 || b(k + i) > 0xBF) return 0;
+  return n;
+}
+
+}  // namespace
+
+bool valid_utf8(const std::string& text) {
+  for (std::size_t k = 0; k < text.size();) {
+    const std::size_t n = utf8_length(text, k);
+    if (!n) return false;
+    k += n;
+  }
+  return true;
+}
+
+std::string printable(const std::string& text) {
+  static const char* hex = "0123456789ABCDEF";
+  std::string out;
+  out.reserve(text.size());
+  for (std::size_t k = 0; k < text.size();) {
+    const unsigned char c = static_cast<unsigned char>(text[k]);
+    const std::size_t n = utf8_length(text, k);
+    if (n == 0) {
+      out += "\\x";
+      out += hex[c >> 4];
+      out += hex[c & 15];
+      ++k;
+    } else if ((c < 0x20 && c != '\n' && c != '\t') || c == 0x7F) {
+      out += "\\u00";
+      out += hex[c >> 4];
+      out += hex[c & 15];
+      ++k;
+    } else {
+      out.append(text, k, n);
+      k += n;
+    }
+  }
+  return out;
+}
+
 namespace {
 
 std::string type_name(const json& v) {
@@ -83,6 +158,172 @@ long long Section::integer(const std::string& key, long long def, long long lo, 
   if (x > hi) throw RecipeError(at(key), "must be <= " + std::to_string(hi) + ", got " + std::to_string(x));
   j_[key] = x;
   return x;
+}
+
+void check_json_bounds(const json& j, const std::string& pointer) {
+  struct Item {
+    const json* v;
+    std::string ptr;
+    int depth;
+  };
+  std::vector<Item> todo{{&j, pointer, 0}};
+  std::size_t count = 0;
+  while (!todo.empty()) {
+    Item it = std::move(todo.back());
+    todo.pop_back();
+    if (++count > kMaxRecipeValues)
+      throw RecipeError(it.ptr, "a recipe holds at most " + std::to_string(kMaxRecipeValues) + " values");
+    if (it.depth > kMaxRecipeDepth)
+      throw RecipeError(it.ptr, "nested deeper than " + std::to_string(kMaxRecipeDepth) + " levels");
+    const json& v = *it.v;
+    if (v.is_string() && !valid_utf8(v.get_ref<const std::string&>()))
+      throw RecipeError(it.ptr, "not valid UTF-8");
+    if (v.is_object()) {
+      for (auto e = v.begin(); e != v.end(); ++e) {
+        std::string p = it.ptr + "/" + pointer_token(e.key());
+        if (!valid_utf8(e.key())) throw RecipeError(p, "this key is not valid UTF-8");
+        todo.push_back({&e.value(), std::move(p), it.depth + 1});
+      }
+    } else if (v.is_array()) {
+      for (std::size_t k = v.size(); k-- > 0;) todo.push_back({&v[k], it.ptr + "/" + std::to_string(k), it.depth + 1});
+    }
+  }
+}
+
+namespace {
+
+/// nlohmann's SAX events into a json value, tracking the pointer of the value
+/// being read; refuses what check_json_bounds refuses, and duplicate keys.
+class BoundedSax {
+ public:
+  using number_integer_t = json::number_integer_t;
+  using number_unsigned_t = json::number_unsigned_t;
+  using number_float_t = json::number_float_t;
+  using string_t = json::string_t;
+  using binary_t = json::binary_t;
+
+  explicit BoundedSax(json& root) : root_(root) {}
+
+  bool null() { return add(json(nullptr)); }
+  bool boolean(bool v) { return add(json(v)); }
+  bool number_integer(number_integer_t v) { return add(json(v)); }
+  bool number_unsigned(number_unsigned_t v) { return add(json(v)); }
+  bool number_float(number_float_t v, const string_t&) { return add(json(v)); }
+  bool string(string_t& v) { return add(json(std::move(v))); }
+  bool binary(binary_t&) { return fail(pointer(), "binary values are not JSON"); }
+  bool start_object(std::size_t) { return open(json::object()); }
+  bool start_array(std::size_t) { return open(json::array()); }
+  bool end_object() { return close(); }
+  bool end_array() { return close(); }
+  bool key(string_t& k) {
+    Frame& f = stack_.back();
+    f.key = std::move(k);
+    if (f.node->contains(f.key)) return fail(pointer(), "duplicate key");
+    return true;
+  }
+  template <class Exception>
+  bool parse_error(std::size_t position, const std::string&, const Exception& e) {
+    position_ = position;
+    std::string what = e.what();
+    // "[json.exception.parse_error.101] parse error at line 1, column 2: reason"
+    if (what.compare(0, 16, "[json.exception.") == 0) what.erase(0, what.find("] ") + 2);
+    if (what.compare(0, 11, "parse error") == 0 && what.find(": ") != std::string::npos)
+      what.erase(0, what.find(": ") + 2);
+    return fail(pointer(), what);
+  }
+
+  std::string error_pointer, error;
+  std::size_t position_ = std::string::npos;
+
+ private:
+  struct Frame {
+    json* node;
+    std::string key;  // objects: the last key read
+  };
+  std::string pointer() const {
+    std::string p;  // the open containers' tokens, then the next value of the innermost one
+    for (std::size_t k = 0; k < stack_.size(); ++k) {
+      const json& n = *stack_[k].node;
+      const bool innermost = k + 1 == stack_.size();
+      p += "/" + (n.is_array() ? std::to_string(n.size() - (innermost ? 0 : 1)) : pointer_token(stack_[k].key));
+    }
+    return p;
+  }
+  bool fail(std::string ptr, std::string why) {
+    if (error.empty()) {
+      error_pointer = std::move(ptr);
+      error = std::move(why);
+    }
+    return false;
+  }
+  json* place(json v) {
+    if (stack_.empty()) {
+      root_ = std::move(v);
+      return &root_;
+    }
+    json& parent = *stack_.back().node;
+    if (parent.is_array()) {
+      parent.push_back(std::move(v));
+      return &parent.back();
+    }
+    json& slot = parent[stack_.back().key];
+    slot = std::move(v);
+    return &slot;
+  }
+  bool add(json v) {
+    if (static_cast<int>(stack_.size()) > kMaxRecipeDepth)
+      return fail(pointer(), "nested deeper than " + std::to_string(kMaxRecipeDepth) + " levels");
+    if (++count_ > kMaxRecipeValues)
+      return fail(pointer(), "a recipe holds at most " + std::to_string(kMaxRecipeValues) + " values");
+    if (!v.is_string() || valid_utf8(v.get_ref<const std::string&>())) {
+      place(std::move(v));
+      return true;
+    }
+    return fail(pointer(), "not valid UTF-8");
+  }
+  bool open(json v) {
+    if (static_cast<int>(stack_.size()) > kMaxRecipeDepth)
+      return fail(pointer(), "nested deeper than " + std::to_string(kMaxRecipeDepth) + " levels");
+    if (++count_ > kMaxRecipeValues)
+      return fail(pointer(), "a recipe holds at most " + std::to_string(kMaxRecipeValues) + " values");
+    stack_.push_back({place(std::move(v)), {}});
+    return true;
+  }
+  bool close() {
+    stack_.pop_back();
+    return true;
+  }
+
+  json& root_;
+  std::vector<Frame> stack_;
+  std::size_t count_ = 0;
+};
+
+}  // namespace
+
+json parse_json_text(const std::string& text, const std::string& name) {
+  if (text.size() > kMaxRecipeBytes)
+    throw RecipeError("", name + " is " + std::to_string(text.size()) + " bytes, more than a recipe may hold (" +
+                              std::to_string(kMaxRecipeBytes) + ")");
+  json j;
+  BoundedSax sax(j);
+  if (json::sax_parse(text, &sax, json::input_format_t::json, /*strict=*/true, /*ignore_comments=*/true)) return j;
+  std::string message = sax.error + " (" + name + ")";
+  if (sax.position_ != std::string::npos) {  // line and column of the byte where reading stopped
+    const std::size_t end = std::min(sax.position_, text.size());
+    std::size_t line = 1, column = 1;
+    for (std::size_t k = 0; k < end; ++k) {
+      if (text[k] == '\n') {
+        ++line;
+        column = 1;
+      } else {
+        ++column;
+      }
+    }
+    message = name + " is not valid JSON at line " + std::to_string(line) + ", column " + std::to_string(column) +
+              ": " + sax.error;
+  }
+  throw RecipeError(sax.error_pointer, message);
 }
 
 bool Section::flag(const std::string& key, bool def) {

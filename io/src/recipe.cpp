@@ -16,6 +16,8 @@ void apply_override(json& recipe, const std::string& assignment) {
     throw RecipeError("", where + ": expected /json/pointer=value, e.g. --set /contact_laws/0/mu=0.5");
   const std::string ptr = assignment.substr(0, eq);
   const std::string text = assignment.substr(eq + 1);
+  if (!valid_utf8(ptr)) throw RecipeError(ptr, "--set: the pointer is not valid UTF-8");
+  if (!valid_utf8(text)) throw RecipeError(ptr, "--set: the value is not valid UTF-8");
   json value = json::parse(text, nullptr, false);
   if (value.is_discarded()) value = text;  // a bare word is a string
   json::json_pointer jp;
@@ -28,25 +30,33 @@ void apply_override(json& recipe, const std::string& assignment) {
   // (an unknown key is then refused by the validation like any other).
   const json* node = &recipe;
   std::string walked;
-  json::json_pointer cur;
   std::vector<std::string> tokens;
   for (json::json_pointer p = jp; !p.empty(); p = p.parent_pointer()) tokens.insert(tokens.begin(), p.back());
   for (std::size_t t = 0; t < tokens.size() && node; ++t) {
     const std::string& tok = tokens[t];
+    const std::string array = walked.empty() ? "/" : walked;
     if (node->is_array()) {
-      const bool last = t + 1 == tokens.size();
-      const bool index = !tok.empty() && tok.find_first_not_of("0123456789") == std::string::npos;
-      if (!(last && tok == "-") && !(index && std::stoul(tok) < node->size()))
-        throw RecipeError(ptr, "--set: index out of range of the array " + (walked.empty() ? "/" : walked));
-      node = tok == "-" ? nullptr : &(*node)[std::stoul(tok)];
+      if (t + 1 == tokens.size() && tok == "-") break;  // appends
+      if (tok.empty() || tok.find_first_not_of("0123456789") != std::string::npos)
+        throw RecipeError(ptr, "--set: " + array + " is an array: '" + tok + "' is not an index");
+      if (tok.size() > 1 && tok[0] == '0')
+        throw RecipeError(ptr, "--set: array index '" + tok + "' has a leading zero (RFC 6901)");
+      if (tok.size() > 18 || std::stoull(tok) >= node->size())
+        throw RecipeError(ptr, "--set: index out of range of the array " + array + " (size " +
+                                   std::to_string(node->size()) + ")");
+      node = &(*node)[std::stoull(tok)];
     } else if (node->is_object()) {
       node = node->contains(tok) ? &(*node)[tok] : nullptr;
     } else {
       throw RecipeError(ptr, "--set: " + walked + " is not an object or an array");
     }
-    walked += "/" + tok;
+    walked += "/" + pointer_token(tok);
   }
-  recipe[jp] = value;
+  try {
+    recipe[jp] = std::move(value);
+  } catch (const json::exception& e) {
+    throw RecipeError(ptr, std::string("--set: cannot set this pointer: ") + e.what());
+  }
 }
 
 namespace {
@@ -164,7 +174,9 @@ std::shared_ptr<T> create(const ModuleUse& u, F factory) {
 
 Recipe parse_recipe(json j, const fs::path& base_dir, const std::vector<std::string>& overrides) {
   if (!j.is_object()) throw RecipeError("", "a recipe is a JSON object");
+  check_json_bounds(j);
   for (const auto& o : overrides) apply_override(j, o);
+  if (!overrides.empty()) check_json_bounds(j);
   Recipe r;
   r.base_dir = base_dir;
   Section top(j, "");
@@ -291,14 +303,17 @@ Recipe parse_recipe(json j, const fs::path& base_dir, const std::vector<std::str
 }
 
 Recipe load_recipe(const fs::path& file, const std::vector<std::string>& overrides) {
+  std::error_code ec;
+  const auto bytes = fs::file_size(file, ec);
+  if (!ec && bytes > kMaxRecipeBytes)
+    throw RecipeError("", "recipe " + file.string() + " is " + std::to_string(bytes) +
+                              " bytes, more than a recipe may hold (" + std::to_string(kMaxRecipeBytes) + ")");
   std::ifstream in(file);
-  if (!in) throw RecipeError("", "cannot read recipe " + file.string());
-  json j;
-  try {
-    j = json::parse(in, nullptr, true, /*ignore_comments=*/true);
-  } catch (const json::parse_error& e) {
-    throw RecipeError("", "recipe " + file.string() + " is not valid JSON: " + e.what());
-  }
+  if (!in || fs::is_directory(file, ec)) throw RecipeError("", "cannot read recipe " + file.string());
+  std::ostringstream text;
+  text << in.rdbuf();
+  json j = parse_json_text(text.str(), "recipe " + file.string());
+  if (!j.is_object()) throw RecipeError("", "recipe " + file.string() + " is not a JSON object {...}");
   Recipe r = parse_recipe(std::move(j), file.parent_path().empty() ? fs::path(".") : file.parent_path(), overrides);
   r.file = file;
   return r;

@@ -57,7 +57,8 @@ std::vector<std::string> overrides_of(const json& set, const std::string& ptr) {
   std::vector<std::string> out;
   for (auto it = set.begin(); it != set.end(); ++it) {
     if (it.key().empty() || it.key()[0] != '/')
-      throw RecipeError(ptr + "/" + it.key(), "keys are JSON pointers into the recipe, e.g. \"/particles/count\"");
+      throw RecipeError(ptr + "/" + pointer_token(it.key()),
+                        "keys are JSON pointers into the recipe, e.g. \"/particles/count\"");
     out.push_back(it.key() + "=" + it.value().dump());
   }
   return out;
@@ -67,13 +68,11 @@ std::vector<std::string> overrides_of(const json& set, const std::string& ptr) {
 
 Sweep load_sweep(const fs::path& file) {
   std::ifstream in(file);
-  if (!in) throw RecipeError("", "cannot read sweep file " + file.string());
-  json j;
-  try {
-    j = json::parse(in, nullptr, true, true);
-  } catch (const json::parse_error& e) {
-    throw RecipeError("", "sweep file " + file.string() + " is not valid JSON: " + e.what());
-  }
+  std::error_code ec;
+  if (!in || fs::is_directory(file, ec)) throw RecipeError("", "cannot read sweep file " + file.string());
+  std::ostringstream text;
+  text << in.rdbuf();
+  json j = parse_json_text(text.str(), "sweep file " + file.string());
   Sweep s;
   s.file = fs::absolute(file);
   Section top(j, "");
@@ -110,7 +109,7 @@ Sweep load_sweep(const fs::path& file) {
     std::map<std::string, int> ends;  // how many pointers end with each token
     for (auto it = g->begin(); it != g->end(); ++it) ++ends[label_of(it.key())];
     for (auto it = g->begin(); it != g->end(); ++it) {
-      const std::string ptr = "/grid/" + it.key();
+      const std::string ptr = "/grid/" + pointer_token(it.key());
       if (!it.value().is_array() || it.value().empty()) throw RecipeError(ptr, "must be a non-empty array of values");
       if (it.key().empty() || it.key()[0] != '/') throw RecipeError(ptr, "keys are JSON pointers into the recipe");
       const std::string label = ends[label_of(it.key())] > 1 ? it.key() : label_of(it.key());

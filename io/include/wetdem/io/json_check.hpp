@@ -19,11 +19,15 @@
 
 namespace wetdem::io {
 
-/// Bad input: `pointer` is the JSON pointer of the offending key.
+/// The text with control characters as \u00XX and bytes that are not UTF-8
+/// as \xNN, so that a message shows every byte (a NUL does not cut it).
+std::string printable(const std::string& text);
+
+/// Bad input: `pointer` is the JSON pointer (RFC 6901) of the offending key.
 class RecipeError : public std::invalid_argument {
  public:
   RecipeError(std::string pointer, const std::string& reason)
-      : std::invalid_argument(pointer.empty() ? reason : pointer + ": " + reason),
+      : std::invalid_argument(printable(pointer.empty() ? reason : pointer + ": " + reason)),
         pointer_(std::move(pointer)) {}
   const std::string& pointer() const { return pointer_; }
 
@@ -33,6 +37,24 @@ class RecipeError : public std::invalid_argument {
 
 /// Formats a number for messages (shortest round-trip form).
 std::string fmt(double x);
+
+/// A key as a JSON pointer token (RFC 6901): "~" -> "~0", "/" -> "~1".
+std::string pointer_token(const std::string& key);
+bool valid_utf8(const std::string& text);
+
+/// Bounds of every recipe value, so that checking and printing a recipe stay
+/// cheap: nesting depth, number of values, size of the recipe file.
+constexpr int kMaxRecipeDepth = 32;
+constexpr std::size_t kMaxRecipeValues = 100000;
+constexpr std::size_t kMaxRecipeBytes = 4u << 20;
+
+/// Refuses, at its pointer, a value nested deeper than kMaxRecipeDepth, more
+/// than kMaxRecipeValues values, and strings or keys that are not UTF-8.
+void check_json_bounds(const nlohmann::json& j, const std::string& pointer = "");
+/// Parses a recipe's text (comments allowed) within the same bounds; refuses
+/// duplicate keys.  Errors name `name` (the file), line and column, and the
+/// pointer of the value being read.
+nlohmann::json parse_json_text(const std::string& text, const std::string& name);
 
 class Section {
  public:
@@ -57,7 +79,7 @@ class Section {
 
   /// Refuses unknown keys.
   void done() const;
-  std::string at(const std::string& key) const { return pointer_ + "/" + key; }
+  std::string at(const std::string& key) const { return pointer_ + "/" + pointer_token(key); }
   const std::string& pointer() const { return pointer_; }
   nlohmann::json& node() { return j_; }
 
