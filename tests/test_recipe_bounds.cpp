@@ -145,6 +145,19 @@ TEST(RecipeBounds, KeysAreEscapedInPointersAndNulDoesNotCutTheMessage) {
   EXPECT_HAS(r.output, "a\\u0000b: unknown key");
 }
 
+TEST(RecipeBounds, MissingCountIsRequiredAndRunLeavesNothingBehind) {
+  json j = quick();
+  j["particles"].erase("count");
+  EXPECT_EQ(error_of(j), "/particles/count: required (number of grains), or give \"file\"");
+  const fs::path out = test::fresh_dir("no_count_run") / "out";
+  const fs::path d = test::fresh_dir("no_count");
+  test::write_text(d / "recipe.json", j.dump(2));
+  const auto r = test::wetdem_cli("run " + (d / "recipe.json").string() + " --out " + out.string() + " -q");
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_HAS(r.output, "/particles/count: required");
+  EXPECT_FALSE(fs::exists(out)) << "a refused recipe left " << out;
+}
+
 TEST(RecipeBounds, DeepNestingIsRefusedFastEverywhere) {
   // 1e5 levels inside the free-form "wetdem" block of a recipe file.
   const int depth = 100000;

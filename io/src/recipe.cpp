@@ -80,8 +80,8 @@ void parse_particles(Section s, Recipe& r) {
     s.done();
     return;
   }
-  P.count = s.integer("count", 0, 1, 100000000);
   if (!s.has("count")) throw RecipeError(s.at("count"), "required (number of grains), or give \"file\"");
+  P.count = s.integer("count", 0, 1, 100000000);
   json* d = s.raw("diameter");
   if (!d) throw RecipeError(s.at("diameter"), "required (m): a number, or {\"distribution\": ...}");
   if (d->is_number()) {
