@@ -158,6 +158,14 @@ TEST(RecipeBounds, MissingCountIsRequiredAndRunLeavesNothingBehind) {
   EXPECT_FALSE(fs::exists(out)) << "a refused recipe left " << out;
 }
 
+TEST(RecipeBounds, ModulePathThatIsNotAFolderIsRefused) {
+  json j = quick();
+  j["modules"] = {{"paths", {"/dev/null"}}};
+  EXPECT_EQ(error_of(j), "/modules/paths/0: not a folder: /dev/null");
+  j["modules"] = {{"paths", {"/nonexistent/wetdem_modules"}}};
+  EXPECT_EQ(error_of(j), "/modules/paths/0: no such folder: /nonexistent/wetdem_modules");
+}
+
 TEST(RecipeBounds, DeepNestingIsRefusedFastEverywhere) {
   // 1e5 levels inside the free-form "wetdem" block of a recipe file.
   const int depth = 100000;

@@ -198,6 +198,11 @@ Recipe parse_recipe(json j, const fs::path& base_dir, const std::vector<std::str
       if (!(*paths)[k].is_string()) throw RecipeError("/modules/paths/" + std::to_string(k), "must be a string");
       fs::path p = (*paths)[k].get<std::string>();
       r.module_paths.push_back(p.is_absolute() ? p : fs::absolute(base_dir / p));
+      std::error_code ec;
+      if (!fs::is_directory(r.module_paths.back(), ec))
+        throw RecipeError("/modules/paths/" + std::to_string(k),
+                          (fs::exists(r.module_paths.back(), ec) ? "not a folder: " : "no such folder: ") +
+                              r.module_paths.back().string());
       (*paths)[k] = r.module_paths.back().string();  // resolved recipes carry absolute paths
     }
     m.done();
