@@ -10,6 +10,7 @@
 #include "test_support.hpp"
 #include "wetdem/io/recipe.hpp"
 #include "wetdem/io/run.hpp"
+#include "wetdem/io/sweep.hpp"
 
 using namespace wetdem;
 using nlohmann::json;
@@ -203,4 +204,24 @@ TEST(RecipeBounds, TooManyValuesAreRefused) {
   j["wetdem"] = {{"x", json::array()}};
   for (int k = 0; k < 100001; ++k) j["wetdem"]["x"].push_back(0);
   EXPECT_HAS(error_of(j), "a recipe holds at most 100000 values");
+}
+
+TEST(RecipeBounds, SweepRefusalsNameTheirKey) {
+  const fs::path d = test::fresh_dir("sweep_keys");
+  auto error_of_sweep = [&](const json& sweep) {
+    test::write_text(d / "sweep.json", sweep.dump(2));
+    try {
+      io::load_sweep(d / "sweep.json");
+    } catch (const io::RecipeError& e) {
+      return e.pointer() + " | " + e.what();
+    }
+    return std::string("(no error)");
+  };
+  const std::string quick_path = kQuick.string();
+  EXPECT_EQ(error_of_sweep({{"recipe", "nowhere.json"}, {"seeds", {1}}}),
+            "/recipe | /recipe: no such recipe file: " + (d / "nowhere.json").string());
+  EXPECT_EQ(error_of_sweep({{"recipe", quick_path}, {"seeds", {1, 2, 1}}}), "/seeds/2 | /seeds/2: a seed given twice");
+  EXPECT_HAS(error_of_sweep({{"recipe", quick_path}, {"set", {{"a/b", 1}}}}), "/set/a~1b | /set/a~1b: keys are");
+  EXPECT_HAS(error_of_sweep({{"recipe", quick_path}, {"variants", {{{"name", "x"}}, {{"name", "x"}}}}}),
+             "/variants | /variants: two variants are both named 'x'");
 }

@@ -79,6 +79,7 @@ Sweep load_sweep(const fs::path& file) {
   const std::string recipe = top.text("recipe", "");
   if (recipe.empty()) throw RecipeError("/recipe", "required: the base recipe (path relative to the sweep file)");
   s.recipe = fs::path(recipe).is_absolute() ? fs::path(recipe) : s.file.parent_path() / recipe;
+  if (!fs::is_regular_file(s.recipe, ec)) throw RecipeError("/recipe", "no such recipe file: " + s.recipe.string());
   s.table = top.text("table", "curve.csv");
   top.text("title", "");
   const std::vector<std::string> common = overrides_of(top.object("set"), "/set");
@@ -136,6 +137,8 @@ Sweep load_sweep(const fs::path& file) {
       for (std::size_t k = 0; k < sd->size(); ++k) {
         if (!(*sd)[k].is_number_integer() || (*sd)[k].get<long long>() < 0)
           throw RecipeError("/seeds/" + std::to_string(k), "must be an integer >= 0");
+        for (std::size_t q = 0; q < k; ++q)
+          if ((*sd)[q] == (*sd)[k]) throw RecipeError("/seeds/" + std::to_string(k), "a seed given twice");
         SweepVariant w = v;
         w.overrides.push_back("/seed=" + (*sd)[k].dump());
         w.values["seed"] = (*sd)[k];
@@ -153,7 +156,9 @@ Sweep load_sweep(const fs::path& file) {
     all.insert(all.end(), v.overrides.begin(), v.overrides.end());
     v.overrides = all;
     for (const auto& o : s.variants)
-      if (o.name == v.name) throw RecipeError("", "two variants are both named '" + v.name + "'");
+      if (o.name == v.name)
+        throw RecipeError(top.has("variants") ? "/variants" : "/grid",
+                          "two variants are both named '" + v.name + "' (names are made folder-safe)");
     try {
       v.identity = identity_of(load_recipe(s.recipe, v.overrides).resolved);
     } catch (const RecipeError& e) {
