@@ -225,3 +225,83 @@ TEST(RecipeBounds, SweepRefusalsNameTheirKey) {
   EXPECT_HAS(error_of_sweep({{"recipe", quick_path}, {"variants", {{{"name", "x"}}, {{"name", "x"}}}}}),
              "/variants | /variants: two variants are both named 'x'");
 }
+
+TEST(RecipeBounds, CheckRefusesWhatRunWouldRefuseByItsKey) {
+  struct Case {
+    const char* set;
+    const char* message;
+  };
+  for (const Case& c : {
+           Case{"/contact_laws/3/V_m=1e19", "/contact_laws/3/V_m: the neighbour cut-off 2 R_max + range + skin = "},
+           Case{"/contact_laws/3/gamma=1e308", "/contact_laws/3/gamma: the velocity scale V* = sqrt(F0 D_r / m) = inf"},
+           Case{"/particles/density=1e308", "/particles/density: the grain mass rho pi a^3/6 = inf kg"},
+           Case{"/particles/diameter=1e-300", "/particles/diameter: a grain of diameter "},
+           Case{"/particles/diameter=1e-100", "/contact_laws/3/V_m: the neighbour cut-off"},
+       }) {
+    const auto r = test::wetdem_cli("check " + kQuick.string() + " --set " + c.set);
+    EXPECT_EQ(r.status, 2) << c.set << ": " << r.output;
+    EXPECT_HAS(r.output, std::string("wetdem: error in recipe: ") + c.message);
+    EXPECT_EQ(r.output.find("needs a capillary law"), std::string::npos) << r.output;
+    // run refuses the same, before it writes anything
+    const fs::path out = test::fresh_dir("refused_run") / "out";
+    const auto run = test::wetdem_cli("run " + kQuick.string() + " --set " + c.set + " --out " + out.string() + " -q");
+    EXPECT_EQ(run.status, 2) << c.set << ": " << run.output;
+    EXPECT_HAS(run.output, std::string("wetdem: error in recipe: ") + c.message);
+    EXPECT_FALSE(fs::exists(out)) << c.set;
+  }
+  // Values that are large but give finite scales stay valid.
+  const auto ok = test::wetdem_cli("check " + kQuick.string() + " --set /contact_laws/3/gamma=1e300");
+  EXPECT_EQ(ok.status, 0) << ok.output;
+}
+
+TEST(RecipeBounds, CheckDoesNotDrawTheGrains) {
+  // 1e8 grains (the largest count allowed) would take minutes and ~20 GB to draw.
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto r = test::wetdem_cli("check " + kQuick.string() + " --set /particles/count=100000000");
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_EQ(r.status, 0) << r.output.substr(0, 2000);
+  EXPECT_LT(seconds, 10.0);
+}
+
+TEST(RecipeBounds, GrainSummaryWithoutGrainsMatchesTheDrawnGrains) {
+  // check's scales come from the distribution's moments; run's from the drawn
+  // grains.  With 2e5 grains the sample mean diameter is within ~0.1 % and the
+  // mean volume within ~1 % (lognormal, sigma = 0.5: CV of d^3 about 2.9).
+  struct Case {
+    json diameter;
+    double tol_d, tol_v;
+  };
+  for (const Case& c : {Case{1.1e-4, 1e-10, 1e-10},  // equal grains: exact but for the sums' rounding
+                        Case{{{"distribution", "uniform"}, {"min", 1e-4}, {"max", 2e-4}}, 3e-3, 1e-2},
+                        Case{{{"distribution", "lognormal"}, {"median", 1e-4}, {"sigma", 0.5}}, 5e-3, 3e-2},
+                        Case{{{"distribution", "lognormal"}, {"median", 1e-4}, {"sigma", 1.0}, {"min", 8e-5},
+                              {"max", 1.5e-4}},
+                             3e-3, 1e-2}}) {
+    json j = quick();
+    j["particles"]["count"] = 200000;
+    j["particles"]["diameter"] = c.diameter;
+    const io::Recipe r = io::parse_recipe(j, kQuick.parent_path());
+    System s;
+    io::build_system(r, s, 1);
+    const io::GrainSummary drawn = io::summarize(s.particles), expected = io::summarize(r);
+    EXPECT_EQ(expected.count, drawn.count);
+    EXPECT_NEAR(expected.mean_d / drawn.mean_d, 1.0, c.tol_d) << c.diameter;
+    EXPECT_NEAR(expected.volume / drawn.volume, 1.0, c.tol_v) << c.diameter;
+    EXPECT_LE(expected.r_max, drawn.r_max) << c.diameter;  // a lower bound: never refuses a run that works
+    EXPECT_NEAR(io::make_scales(r, expected).a / io::make_scales(r, s).a, 1.0, c.tol_d);
+  }
+  // A clipped lognormal with no weight left is refused by its key (run would give up drawing).
+  json j = quick();
+  j["particles"]["diameter"] = {{"distribution", "lognormal"}, {"median", 1e-4}, {"sigma", 1.0}, {"min", 1e-4},
+                                {"max", 1.0000001e-4}};
+  EXPECT_THROW(
+      {
+        try {
+          io::check_recipe(io::parse_recipe(j, kQuick.parent_path()));
+        } catch (const io::RecipeError& e) {
+          EXPECT_HAS(std::string(e.what()), "/particles/diameter: the lognormal distribution has (almost) no weight");
+          throw;
+        }
+      },
+      io::RecipeError);
+}

@@ -113,9 +113,7 @@ int cmd_check(const std::vector<std::string>& args) {
   return guarded([&] {
     if (!vm.count("recipe")) throw io::RecipeError("", "no recipe given (wetdem check RECIPE)");
     io::Recipe r = io::load_recipe(vm["recipe"].as<std::string>(), sets);
-    System s;  // what `wetdem run` checks before it starts: the grains, the laws, the scales
-    io::build_system(r, s, 1);
-    io::validate_stages(r, io::make_scales(r, s));
+    io::check_recipe(r);  // what `wetdem run` checks before it starts, without drawing the grains
     std::cout << r.resolved.dump(2) << "\n";
     std::cerr << "wetdem: recipe is valid\n";
     return 0;

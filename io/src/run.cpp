@@ -105,7 +105,7 @@ Run::Run(Recipe recipe, Options opt, bool resuming) : recipe_(std::move(recipe))
   // Everything that can be refused is checked before the folder is touched.
   build_system(recipe_, system_, opt_.threads);
   scales_ = make_scales(recipe_, system_);
-  validate_stages(recipe_, scales_);
+  validate_recipe(recipe_, summarize(system_.particles), scales_);
   integrator_.reset(recipe_.integrator.info.descriptor->create_integrator(recipe_.integrator.params));
   stage_state_.assign(recipe_.protocols.size(), json());
   std::error_code ec;

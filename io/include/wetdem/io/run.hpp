@@ -27,12 +27,35 @@ namespace wetdem::io {
 /// Builds the System of a recipe: grains (radii drawn from the seed, or read
 /// from /particles/file), cell, composition, neighbour skin, time-step policy.
 void build_system(const Recipe& r, System& s, int threads);
-/// Reference scales of a recipe and its system (MODEL.md §1).
+
+/// What the checks need of the grains: exact from built grains, or from the
+/// recipe alone (grains drawn from a distribution: its expected values, and
+/// for r_max the smallest radius the largest grain can have).
+struct GrainSummary {
+  double count = 0;
+  double mean_d = 0;  ///< m
+  double volume = 0;  ///< total grain volume (m³)
+  double r_max = 0;   ///< m
+};
+GrainSummary summarize(const Particles& p);
+/// Without drawing the grains (time independent of /particles/count);
+/// refuses a lognormal distribution with (almost) no weight in [min, max].
+GrainSummary summarize(const Recipe& r);
+
+/// Reference scales of a recipe and its grains (MODEL.md §1).
+Scales make_scales(const Recipe& r, const GrainSummary& g);
 Scales make_scales(const Recipe& r, const System& s);
 /// Asks every protocol stage whether it can work with these scales
 /// (Protocol::validate); a refusal becomes a RecipeError at
-/// /protocol/<k>/<parameter>.  `wetdem check` and Run both call it.
+/// /protocol/<k>/<parameter>.
 void validate_stages(const Recipe& r, const Scales& sc);
+/// Everything Run refuses before it starts, by key: grain mass and scales
+/// that overflow, a first cell smaller than twice the neighbour cut-off,
+/// then validate_stages().  `wetdem check` and Run both call it.
+void validate_recipe(const Recipe& r, const GrainSummary& g, const Scales& sc);
+/// `wetdem check`: validate_recipe() without drawing the grains (a
+/// /particles/file is read).
+void check_recipe(const Recipe& r);
 
 /// Thrown by checkpoint_point() after the final checkpoint when the user
 /// asked the run to stop (SIGINT/SIGTERM).
