@@ -36,3 +36,18 @@ foreach(bad no_entry bad_abi misnamed)
 endforeach()
 target_compile_definitions(test_modules PRIVATE WETDEM_TEST_BAD_MODULE_DIR="${WETDEM_TEST_BAD_MODULE_DIR}")
 target_link_libraries(test_protocols PRIVATE wetdem_protocol_support)
+
+# The recipe mutation fuzzer (fuzz/recipe_fuzz.cpp): every shipped recipe mutated, through the CLI, from a
+# fixed seed; at most 90 s, each case within a few seconds (more under the sanitizers).
+add_executable(recipe_fuzz fuzz/recipe_fuzz.cpp)
+target_link_libraries(recipe_fuzz PRIVATE wetdem_core)
+get_property(mods GLOBAL PROPERTY WETDEM_MODULE_TARGETS)
+add_dependencies(recipe_fuzz wetdem ${mods})
+if(WETDEM_SANITIZE OR WETDEM_TSAN)
+  set(WETDEM_FUZZ_CASE_SECONDS 30)
+else()
+  set(WETDEM_FUZZ_CASE_SECONDS 5)
+endif()
+add_test(NAME recipe_fuzz COMMAND recipe_fuzz --wetdem $<TARGET_FILE:wetdem> --recipes ${CMAKE_SOURCE_DIR}/recipes
+                                  --seed 1 --cases 600 --budget 90 --timeout ${WETDEM_FUZZ_CASE_SECONDS})
+set_tests_properties(recipe_fuzz PROPERTIES TIMEOUT 300)
