@@ -19,6 +19,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -234,8 +235,9 @@ class Mutator {
         case 10:
           if (j[jp].is_number()) {
             const double f = pick(std::vector<double>{0.5, 0.9, 1.1, 2.0, 10.0});
-            if (j[jp].is_number_integer()) j[jp] = static_cast<long long>(j[jp].get<double>() * f);
-            else j[jp] = j[jp].get<double>() * f;
+            const double x = j[jp].get<double>() * f;
+            if (j[jp].is_number_integer() && std::abs(x) < 9e18) j[jp] = static_cast<long long>(x);
+            else j[jp] = x;
           } else if (j[jp].is_boolean()) {
             j[jp] = !j[jp].get<bool>();
           }
