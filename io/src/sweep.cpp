@@ -58,7 +58,8 @@ std::vector<std::string> overrides_of(const json& set, const std::string& ptr) {
   std::vector<std::string> out;
   for (auto it = set.begin(); it != set.end(); ++it) {
     if (it.key().empty() || it.key()[0] != '/')
-      throw RecipeError(ptr + "/" + it.key(), "keys are JSON pointers into the recipe, e.g. \"/particles/count\"");
+      throw RecipeError(ptr + "/" + pointer_token(it.key()),
+                        "keys are JSON pointers into the recipe, e.g. \"/particles/count\"");
     out.push_back(it.key() + "=" + it.value().dump());
   }
   return out;
@@ -68,19 +69,18 @@ std::vector<std::string> overrides_of(const json& set, const std::string& ptr) {
 
 Sweep load_sweep(const fs::path& file) {
   std::ifstream in(file);
-  if (!in) throw RecipeError("", "cannot read sweep file " + file.string());
-  json j;
-  try {
-    j = json::parse(in, nullptr, true, true);
-  } catch (const json::parse_error& e) {
-    throw RecipeError("", "sweep file " + file.string() + " is not valid JSON: " + e.what());
-  }
+  std::error_code ec;
+  if (!in || fs::is_directory(file, ec)) throw RecipeError("", "cannot read sweep file " + file.string());
+  std::ostringstream text;
+  text << in.rdbuf();
+  json j = parse_json_text(text.str(), "sweep file " + file.string());
   Sweep s;
   s.file = fs::absolute(file);
   Section top(j, "");
   const std::string recipe = top.text("recipe", "");
   if (recipe.empty()) throw RecipeError("/recipe", "required: the base recipe (path relative to the sweep file)");
   s.recipe = fs::path(recipe).is_absolute() ? fs::path(recipe) : s.file.parent_path() / recipe;
+  if (!fs::is_regular_file(s.recipe, ec)) throw RecipeError("/recipe", "no such recipe file: " + s.recipe.string());
   s.table = top.text("table", "curve.csv");
   top.text("title", "");
   const std::vector<std::string> common = overrides_of(top.object("set"), "/set");
@@ -111,7 +111,7 @@ Sweep load_sweep(const fs::path& file) {
     std::map<std::string, int> ends;  // how many pointers end with each token
     for (auto it = g->begin(); it != g->end(); ++it) ++ends[label_of(it.key())];
     for (auto it = g->begin(); it != g->end(); ++it) {
-      const std::string ptr = "/grid/" + it.key();
+      const std::string ptr = "/grid/" + pointer_token(it.key());
       if (!it.value().is_array() || it.value().empty()) throw RecipeError(ptr, "must be a non-empty array of values");
       if (it.key().empty() || it.key()[0] != '/') throw RecipeError(ptr, "keys are JSON pointers into the recipe");
       const std::string label = ends[label_of(it.key())] > 1 ? it.key() : label_of(it.key());
@@ -138,6 +138,8 @@ Sweep load_sweep(const fs::path& file) {
       for (std::size_t k = 0; k < sd->size(); ++k) {
         if (!(*sd)[k].is_number_integer() || (*sd)[k].get<long long>() < 0)
           throw RecipeError("/seeds/" + std::to_string(k), "must be an integer >= 0");
+        for (std::size_t q = 0; q < k; ++q)
+          if ((*sd)[q] == (*sd)[k]) throw RecipeError("/seeds/" + std::to_string(k), "a seed given twice");
         SweepVariant w = v;
         w.overrides.push_back("/seed=" + (*sd)[k].dump());
         w.values["seed"] = (*sd)[k];
@@ -155,7 +157,9 @@ Sweep load_sweep(const fs::path& file) {
     all.insert(all.end(), v.overrides.begin(), v.overrides.end());
     v.overrides = all;
     for (const auto& o : s.variants)
-      if (o.name == v.name) throw RecipeError("", "two variants are both named '" + v.name + "'");
+      if (o.name == v.name)
+        throw RecipeError(top.has("variants") ? "/variants" : "/grid",
+                          "two variants are both named '" + v.name + "' (names are made folder-safe)");
     try {
       v.identity = identity_of(load_recipe(s.recipe, v.overrides).resolved);
     } catch (const RecipeError& e) {
