@@ -294,10 +294,13 @@ TEST(RecipeBounds, GrainSummaryWithoutGrainsMatchesTheDrawnGrains) {
   json j = quick();
   j["particles"]["diameter"] = {{"distribution", "lognormal"}, {"median", 1e-4}, {"sigma", 1.0}, {"min", 1e-4},
                                 {"max", 1.0000001e-4}};
+  const io::Recipe r = io::parse_recipe(j, kQuick.parent_path());
+  const io::GrainSummary drawn{300, 1e-4, 300 * 5.2e-13, 5e-5};  // as if the grains had been drawn
+  EXPECT_THROW(io::validate_recipe(r, drawn, io::make_scales(r, drawn)), io::RecipeError);  // what Run calls
   EXPECT_THROW(
       {
         try {
-          io::check_recipe(io::parse_recipe(j, kQuick.parent_path()));
+          io::check_recipe(r);
         } catch (const io::RecipeError& e) {
           EXPECT_HAS(std::string(e.what()), "/particles/diameter: the lognormal distribution has (almost) no weight");
           throw;

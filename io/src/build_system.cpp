@@ -249,6 +249,7 @@ void explain_capillary_scales(const Recipe& r, const Scales& sc) {
 
 void validate_recipe(const Recipe& r, const GrainSummary& g, const Scales& sc) {
   const bool drawn = r.particles.file.empty();
+  if (drawn) summarize(r);  // refuses a distribution with (almost) no weight, whether or not drawn yet
   const std::string diameter = drawn ? "/particles/diameter" : "/particles/file";
   // Grains whose size or mass is not a usable floating-point number.
   const double d3 = sc.a * sc.a * sc.a;
