@@ -163,11 +163,15 @@ TEST(LawHertz, TimeStepResolvesTheCollisionAClosingPairWillHave) {
       const double k = s.max_stiffness_over_mass() * mstar;
       EXPECT_LE(rel(k, k_peak(h, v)), 1e-12) << "h = " << h << ", v = " << v;
       worst = std::max(worst, rel(k, k_peak(h, v)));
-      // opening at the same speed: only the current stiffness counts
+      // opening at the same speed: a contact keeps the peak of its collision
+      // (the same energy balance), a pair apart has no stiffness
       set_velocity(s, 0, {-0.5 * v, 0, 0});
       set_velocity(s, 1, {0.5 * v, 0, 0});
       s.compute_forces();
-      EXPECT_EQ(s.max_stiffness_over_mass() * mstar, h > 0 ? hertz_kn(E, nu, Rstar, h) : 0.0) << "h = " << h;
+      if (h > 0)
+        EXPECT_LE(rel(s.max_stiffness_over_mass() * mstar, k_peak(h, v)), 1e-12) << "h = " << h << ", v = " << v;
+      else
+        EXPECT_EQ(s.max_stiffness_over_mass(), 0.0) << "h = " << h;
     }
   }
   std::printf("[hertz] k_step of a closing pair: worst relative error %.2e\n", worst);

@@ -7,7 +7,10 @@
 // Time step: for a closing pair (touching or within reach of another law,
 // e.g. a meniscus), the stiffness at the deflection the approach will reach,
 // K_N(h_peak), goes to k_step (contact_batch.hpp), so that dt resolves the
-// collision from its first step: at first touch K_N = 0.  Only the pair with
+// collision from its first step: at first touch K_N = 0.  An opening contact
+// gets the peak of its collision by the same energy balance, so that dt does
+// not grow while it unloads (velocity Verlet is symplectic at a constant
+// step only: tests/test_time_step.cpp).  Only the pair with
 // the largest k_step/m* of the batch gets it (the kernel uses the maximum;
 // this keeps the root out of the vector loop: one per batch).
 #include <cmath>
@@ -62,7 +65,7 @@ class Hertz final : public ContactLaw {
       const double vn = hdot[k];  // closing speed
       const double im = inv_mstar[k], im2 = im * im;
       const double s = f.kn * half_inv_estar;  // sqrt(R* h+), 0 when apart
-      const double q = vn > 0.0 ? laws::hertz_peak_s5(estar, Rstar[k], mstar[k], s, vn) * (im2 * im2 * im) : 0.0;
+      const double q = vn > 0.0 || touch ? laws::hertz_peak_s5(estar, Rstar[k], mstar[k], s, vn) * (im2 * im2 * im) : 0.0;
       ks[k] = q;
       qmax = q > qmax ? q : qmax;
     }

@@ -146,8 +146,14 @@ void System::update_time_step() {
   const double seen = list_range();
   const double u = closing_speed_bound();
   if (u > 0.0 && seen > 0.0) d = std::min(d, seen / (2.0 * TimeStepPolicy::kDtGrowth * u));
-  if (dt > 0.0) d = std::min(d, TimeStepPolicy::kDtGrowth * dt);
-  dt = d;
+  // Down at once (stability), to kDtMargin below the estimate; up only every
+  // kDtRiseInterval steps, when the estimate exceeds dt by kDtRaise.
+  if (!(dt > 0.0))
+    dt = d;
+  else if (d < dt)
+    dt = d / TimeStepPolicy::kDtMargin;
+  else if (step % TimeStepPolicy::kDtRiseInterval == 0 && d > TimeStepPolicy::kDtRaise * dt)
+    dt = std::min(d / TimeStepPolicy::kDtMargin, TimeStepPolicy::kDtGrowth * dt);
 }
 
 double System::closing_band() const {

@@ -107,7 +107,8 @@ struct ContactBatch {
   /// (ABI 4).  A normal law sets it for a pair that is closing, touching or
   /// not yet, to the stiffness at the deflection the approach will reach, so
   /// that a collision is resolved from its first step (a Hertz contact has no
-  /// stiffness at first touch).  The kernel takes
+  /// stiffness at first touch), and for an opening contact to the peak of its
+  /// collision, so that dt does not grow while it unloads.  The kernel takes
   /// dt <= fraction sqrt(m* / max(kn, k_step)) over the pairs of the step
   /// (TimeStepPolicy, system.hpp); it never enters a force.  Zeroed by the
   /// kernel and owned by the normal law (which may overwrite it, and may set

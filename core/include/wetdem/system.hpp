@@ -62,19 +62,34 @@ struct InteractionCounts {
 
 /// How the time step is chosen (recipe /time_step).
 ///
-/// Automatic (dt = 0): dt = fraction · min over the pairs within reach of
-/// sqrt(m*/max(k_N, k_step)), where k_step is the stiffness a closing pair
-/// will reach in its collision (contact_batch.hpp), bounded by dt_max, by
-/// kDtGrowth times the previous dt, and so that no pair closes by more than
-/// half the distance within which pairs are evaluated.  Pairs that may touch
-/// within the next step are evaluated (System::compute_forces), so a normal
-/// law sees a collision coming even when no law has a range (dry grains).
+/// Automatic (dt = 0): the estimate is fraction · min over the pairs within
+/// reach of sqrt(m*/max(k_N, k_step)), where k_step is the stiffness a
+/// closing pair will reach in its collision (contact_batch.hpp), bounded by
+/// dt_max and so that no pair closes by more than half the distance within
+/// which pairs are evaluated.  Velocity Verlet conserves energy only at a
+/// step that does not follow the state (tests/test_time_step.cpp), so dt
+/// goes down at once when the estimate falls below it (to kDtMargin below
+/// the estimate), but up only at every kDtRiseInterval-th step, by kDtGrowth
+/// at most, when the estimate exceeds it by kDtRaise; and the estimate of a
+/// contact holds through its collision (a normal law gives an opening
+/// contact, too, the stiffness at the peak of its collision).
+/// Pairs that may touch within the next step are evaluated
+/// (System::compute_forces), so a normal law sees a collision coming even
+/// when no law has a range (dry grains).
 struct TimeStepPolicy {
   double dt = 0.0;        ///< > 0: fixed time step (s)
   double fraction = 0.1;  ///< auto: the fraction of sqrt(m*/k) above ...
   double dt_max = 0.0;    ///< ... bounded by dt_max (s), which is also used without contacts
   /// Largest growth of the automatic dt from one step to the next.
   static constexpr double kDtGrowth = 1.25;
+  /// dt is raised only when the estimate exceeds it by more than this factor.
+  static constexpr double kDtRaise = 1.1;
+  /// ... and only at the steps that are multiples of this.
+  static constexpr long kDtRiseInterval = 1000;
+  /// A decrease goes this factor below the estimate, so that the estimate's
+  /// creep through a collision (the peak a closing pair will reach, from
+  /// its current approach) does not change dt at every step of it.
+  static constexpr double kDtMargin = 1.05;
 };
 
 namespace pipeline {  // private to the kernel (core/src/pair_pipeline.hpp)
