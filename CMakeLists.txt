@@ -40,7 +40,6 @@ if(WETDEM_TSAN)
 endif()
 
 include(GNUInstallDirs)
-find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3.9 REQUIRED)
 find_package(Boost 1.71 REQUIRED COMPONENTS program_options)
 find_package(OpenMP REQUIRED)

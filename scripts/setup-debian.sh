@@ -5,7 +5,7 @@
 set -euo pipefail
 packages=(
   build-essential cmake git pkg-config
-  libeigen3-dev libboost-program-options-dev nlohmann-json3-dev
+  libboost-program-options-dev nlohmann-json3-dev
   libgtest-dev libbenchmark-dev libomp-dev
   gnuplot-nox   # PNG plots of the compression curves
 )
