@@ -194,8 +194,12 @@ TEST(Determinism, PairForcesStoredOnlyWhenLookedAtChangeNoBit) {
 
 /// The AVX-512 reach test and geometry (built with -march=native on a CPU
 /// that has them) and the portable phases must give the same bits, pair for
-/// pair: Hertz–Mindlin, damping and menisci beyond contact (reach > 0), on a
-/// moving cell, over several neighbour rebuilds and a spatial sort.
+/// pair: Hertz–Mindlin (history), damping, rolling and pivoting resistance
+/// (history, at and below their thresholds) and menisci beyond contact
+/// (reach > 0), on a moving cell, over several neighbour rebuilds and a
+/// spatial sort.  Bitwise, not to a tolerance: the vector phases do the
+/// portable phases' IEEE operations in the same order (no reassociation, no
+/// contraction the other does not make), so any difference is a bug.
 TEST(Determinism, VectorAndPortableForcePathsGiveTheSameBits) {
   if (!System::vector_path_compiled()) GTEST_SKIP() << "this build has no AVX-512 force path";
   auto build = [](System& s, bool vector_path) {
@@ -207,6 +211,7 @@ TEST(Determinism, VectorAndPortableForcePathsGiveTheSameBits) {
     }
     test::setup(s, {13, 13, 13}, g,
                 {{"hertz", {{"E", 1e5}, {"nu", 0.3}}}, {"mindlin", {{"nu", 0.3}, {"mu", 0.3}}},
+                 {"rolling_pivoting", {{"K_R", 5.0}, {"mu_R", 0.01}, {"K_P_over_K_R", 0.4}, {"mu_P_over_mu_R", 2.5}}},
                  {"viscous", {{"zeta", 0.1}, {"zeta_roll", 0.01}}}, {"capillary_maugis", {{"V_m", 1e-3}, {"gamma", 1.0}}}},
                 1.0, 0.2);
     s.max_overlap_fraction = 1.0;
@@ -224,9 +229,25 @@ TEST(Determinism, VectorAndPortableForcePathsGiveTheSameBits) {
   ASSERT_GT(a.neighbours.rebuilds(), 2);
   ASSERT_GT(a.counts().touching, 100u);
   ASSERT_GT(a.counts().distant, 10u);
+  ASSERT_GT(a.counts().sliding, 10u);
+  std::size_t rolling = 0, rolling_elastic = 0;
+  for (std::size_t p = 0; p < a.contacts.size(); ++p)
+    if (a.contacts.state[p] & kTouching) ++((a.contacts.state[p] & kRolling) ? rolling : rolling_elastic);
+  ASSERT_GT(rolling, 10u) << "contacts at the rolling threshold";
+  ASSERT_GT(rolling_elastic, 10u) << "contacts below it";
   expect_identical(a, b);
-  EXPECT_TRUE(same_bits(a.contacts.fx, b.contacts.fx) && same_bits(a.contacts.fn, b.contacts.fn))
-      << "pair forces differ";
+  const Particles &p = a.particles, &q = b.particles;
+  for (auto col : {&Particles::fx, &Particles::fy, &Particles::fz, &Particles::tx, &Particles::ty, &Particles::tz,
+                   &Particles::wx, &Particles::wy, &Particles::wz})
+    EXPECT_TRUE(same_bits(p.*col, q.*col)) << "grain forces, torques or spins differ";
+  const ContactStore &c = a.contacts, &d = b.contacts;
+  EXPECT_TRUE(c.state == d.state) << "pair flags differ";
+  for (auto col : {&ContactStore::fx, &ContactStore::fy, &ContactStore::fz, &ContactStore::fn, &ContactStore::tix,
+                   &ContactStore::tiy, &ContactStore::tiz, &ContactStore::tjx, &ContactStore::tjy, &ContactStore::tjz})
+    EXPECT_TRUE(same_bits(c.*col, d.*col)) << "pair forces or torques differ";
+  std::printf("[determinism] vector and portable paths: %zu contacts (%zu sliding, %zu at the rolling threshold), "
+              "%zu menisci apart, %ld rebuilds: the same bits\n",
+              a.counts().touching, a.counts().sliding, rolling, a.counts().distant, a.neighbours.rebuilds());
 }
 
 namespace {

@@ -4,6 +4,12 @@
 #include <algorithm>
 #include <cmath>
 
+// The AVX-512 phases mirror portable ones on purpose: they are mostly data
+// movement (8 x 4 transposes of the packed grains, compress/expand with the
+// reach mask) that GCC does not make from the portable loops, and a portable
+// SIMD library (Highway, xsimd) would mean rewriting them without a measured
+// gain.  Both paths must give the same bits
+// (Determinism.VectorAndPortableForcePathsGiveTheSameBits).
 #if defined(__AVX512F__) && defined(__AVX512VL__) && defined(__AVX512DQ__) && defined(__AVX512BW__)
 #include <immintrin.h>
 #define WETDEM_AVX512 1
