@@ -8,7 +8,7 @@ target_link_libraries(wetdem_protocol_support PUBLIC wetdem_core)
 
 # Event-driven hard-sphere growth, shared by prepare_gas and its tests.
 add_library(wetdem_hard_sphere_gas STATIC prepare/hard_sphere_gas.cpp)
-target_include_directories(wetdem_hard_sphere_gas PUBLIC ${CMAKE_SOURCE_DIR})
+target_include_directories(wetdem_hard_sphere_gas PUBLIC ${CMAKE_SOURCE_DIR} PRIVATE ${CMAKE_SOURCE_DIR}/core/include)  # wetdem/random.hpp
 
 wetdem_add_module(protocol dynamics SOURCES dynamics/dynamics.cpp LIBRARIES wetdem_protocol_support)
 wetdem_add_module(protocol prepare_gas SOURCES prepare/prepare_gas.cpp

@@ -12,11 +12,11 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
-#include <random>
 #include <stdexcept>
 #include <vector>
 
 #include "protocols/prepare/hard_sphere_gas.hpp"
+#include "wetdem/random.hpp"
 
 namespace {
 
@@ -36,9 +36,9 @@ HardSphereGas make(const std::vector<double>& radii, double phi, std::uint64_t s
 }
 
 std::vector<double> uniform_radii(int n, double lo, double hi, std::uint64_t seed) {
-  std::mt19937_64 engine(seed);
+  wetdem::Rng rng(seed);
   std::vector<double> r(n);
-  for (double& x : r) x = lo + (hi - lo) * static_cast<double>(engine() >> 11) * 0x1.0p-53;
+  for (double& x : r) x = lo + (hi - lo) * rng.uniform();
   return r;
 }
 

@@ -6,9 +6,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <random>
 
 #include "test_law_helpers.hpp"
+#include "wetdem/random.hpp"
 
 namespace {
 
@@ -199,8 +199,8 @@ TEST(LawMindlin, RescalingCreatesNoEnergyInAClosedCycle) {
 // Random closed cycles (normal loading/unloading, tangential moves in any
 // direction, with sliding) that end where they started: W <= 0 to rounding.
 void random_cycles(const Composition& laws, double& worst) {
-  std::mt19937_64 rng(20150789);
-  auto uni = [&] { return static_cast<double>(rng() >> 11) * 0x1p-53; };
+  Rng rng(20150789);
+  auto uni = [&] { return rng.uniform(); };
   for (int trial = 0; trial < 20; ++trial) {
     const double h0 = 0x1p-24;
     System s;

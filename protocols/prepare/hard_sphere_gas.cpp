@@ -30,10 +30,11 @@
 #include <array>
 #include <cmath>
 #include <limits>
-#include <random>
 #include <sstream>
 #include <stdexcept>
 #include <string>
+
+#include "wetdem/random.hpp"
 
 namespace wetdem::prep {
 namespace {
@@ -58,34 +59,6 @@ constexpr long kMaxCellsPerParticle = 16;
 
 double dot(const Vec3& a, const Vec3& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
 
-// ---------------------------------------------------------------------------
-// Random numbers: raw std::mt19937_64 output only, so that the stream of
-// positions and velocities does not depend on the standard library's
-// distribution implementations.
-class Rng {
- public:
-  explicit Rng(std::uint64_t seed) : engine_(seed) {}
-  /// Uniform in [0, 1), 53 random bits.
-  double uniform() { return static_cast<double>(engine_() >> 11) * 0x1.0p-53; }
-  /// Standard normal (Box–Muller; the second variate of each pair is kept).
-  double normal() {
-    if (has_spare_) {
-      has_spare_ = false;
-      return spare_;
-    }
-    const double u1 = 1.0 - uniform();  // (0, 1]: log is finite
-    const double u2 = uniform();
-    const double rho = std::sqrt(-2.0 * std::log(u1));
-    spare_ = rho * std::sin(2.0 * kPi * u2);
-    has_spare_ = true;
-    return rho * std::cos(2.0 * kPi * u2);
-  }
-
- private:
-  std::mt19937_64 engine_;
-  double spare_ = 0.0;
-  bool has_spare_ = false;
-};
 
 // The 27 cell offsets (dx, dy, dz) ∈ {−1, 0, 1}³, offset o = (dx+1) + 3 (dy+1) + 9 (dz+1).
 struct OffsetTable {
@@ -272,7 +245,7 @@ GrowingSpheres::GrowingSpheres(const std::vector<double>& radii, double L, doubl
 // Random positions (points: λ(0) = 0), Gaussian velocities of variance T/m_i,
 // zero total momentum, kinetic energy exactly ke_target_.
 void GrowingSpheres::initialise(std::uint64_t seed) {
-  Rng rng(seed);
+  Rng rng(seed);  // wetdem/random.hpp, the project's one generator
   p_.assign(n_, Flight{});
   for (int i = 0; i < n_; ++i)
     for (int k = 0; k < 3; ++k) p_[i].x[k] = grid_.L * rng.uniform();

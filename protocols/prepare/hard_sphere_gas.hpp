@@ -30,7 +30,7 @@ namespace wetdem::prep {
 
 struct HardSphereGasOptions {
   double phi_target = 0.0;     ///< requested solid fraction Φ0, 0 < Φ0 ≤ 0.55
-  std::uint64_t seed = 1;      ///< seed of the std::mt19937_64 stream
+  std::uint64_t seed = 1;      ///< seed of the wetdem::Rng stream (wetdem/random.hpp)
   double growth_rate = 0.0;    ///< γ = (dσ/dt)/sqrt(T/m) (dimensionless); 0 = automatic (0.02)
   long max_events = 0;         ///< bound on the collisions processed; 0 = automatic
 };
