@@ -67,11 +67,7 @@ double vtk_readable(double v) {
   return v;
 }
 
-void append_double(std::string& out, double v) {
-  char buf[32];
-  const auto res = std::to_chars(buf, buf + sizeof buf, vtk_readable(v));
-  out.append(buf, res.ptr);
-}
+void append_double(std::string& out, double v) { out += shortest(vtk_readable(v)); }
 
 template <class Int>
 void append_int(std::string& out, Int v) {

@@ -2,18 +2,14 @@
 #include "support.hpp"
 
 #include <algorithm>
-#include <charconv>
 #include <cmath>
 #include <cstdio>
 
+#include "wetdem/format.hpp"
+
 namespace wetdem::protocols {
 
-std::string num(double x) {
-  if (std::isnan(x)) return "nan";
-  char buf[64];
-  auto r = std::to_chars(buf, buf + sizeof buf, x);
-  return std::string(buf, r.ptr);
-}
+std::string num(double x) { return std::isnan(x) ? "nan" : shortest(x); }
 
 std::string num(long long x) { return std::to_string(x); }
 
