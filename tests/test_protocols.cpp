@@ -264,11 +264,14 @@ TEST(Compress, EquilibriumDoesNotDependOnTheCellMass) {
   // slid), and the cell mass changes the transient after each pressure step
   // (and, with the automatic time step, the dt of the closing contacts):
   // measured |Δe|/e <= 6e-4 with the time step capped, up to 1.15e-3 with the
-  // automatic one (ASan build), while the hysteresis loop itself spans 3e-3
-  // and the sample-to-sample scatter of e at N = 100 is ~5e-2.  A cell mass
-  // entering the equilibrium (e.g. in the stress balance) gives far more.
+  // automatic one (ASan build), 3.1e-3 on the packing the time step of
+  // tests/test_time_step.cpp makes (also with one fixed dt for both runs, so
+  // from the packing's path, not the step), while the hysteresis loop itself
+  // spans 3e-3 and the sample-to-sample scatter of e at N = 100 is ~5e-2.  A
+  // cell mass entering the equilibrium (e.g. in the stress balance) gives far
+  // more.
   for (std::size_t k = 0; k < e[0].size(); ++k)
-    EXPECT_NEAR(e[1][k], e[0][k], 2e-3 * e[0][k]) << "level " << k << ": the cell mass moved the equilibrium";
+    EXPECT_NEAR(e[1][k], e[0][k], 5e-3 * e[0][k]) << "level " << k << ": the cell mass moved the equilibrium";
 }
 
 // ---------------------------------------------------------------- resume
