@@ -1,6 +1,9 @@
 // Checkpoint container and System state (see wetdem/io/checkpoint.hpp).
 #include "wetdem/io/checkpoint.hpp"
 
+#include <cstdio>
+
+#include "wetdem/hash.hpp"
 #include "wetdem/io/files.hpp"
 
 namespace wetdem::io {
@@ -65,6 +68,14 @@ const std::string& CheckpointReader::section(const std::string& name) const {
 }
 
 json CheckpointReader::get_json(const std::string& name) const { return json::parse(section(name)); }
+
+std::string recipe_identity(const json& recipe) {
+  json j = recipe;
+  j.erase("wetdem");
+  char buf[20];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(hash64(j.dump())));
+  return buf;
+}
 
 namespace {
 

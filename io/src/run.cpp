@@ -148,16 +148,6 @@ void Run::remove_previous_run() {
   }
 }
 
-std::string Run::recipe_identity() const {
-  json j = recipe_.resolved;
-  j.erase("wetdem");
-  std::uint64_t h = 1469598103934665603ULL;  // FNV-1a of the canonical dump
-  for (unsigned char c : j.dump()) h = (h ^ c) * 1099511628211ULL;
-  char buf[20];
-  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
-  return buf;
-}
-
 Run::~Run() = default;
 
 std::unique_ptr<Run> Run::resume(const fs::path& dir, Options opt) {
@@ -193,7 +183,7 @@ void Run::write_run_json() {
   j["wetdem"] = {{"version", WETDEM_VERSION},
                  {"git_revision", WETDEM_GIT_REVISION},
                  {"abi", kAbiVersion},
-                 {"identity", recipe_identity()},  // what the checkpoints must match
+                 {"identity", recipe_identity(recipe_.resolved)},  // what the checkpoints must match
                  {"recipe_file", recipe_.file.string()},
                  {"command", opt_.command},
                  {"threads", opt_.threads},
@@ -268,7 +258,7 @@ void Run::write_checkpoint() {
                       {"stage_state", stages},
                       {"integrator", integrator_->save_state()},
                       {"tables", tables},
-                      {"recipe", recipe_identity()},
+                      {"recipe", recipe_identity(recipe_.resolved)},
                       {"modules", modules},
                       {"written", now_iso()}});
   save_system(w, system_);
@@ -287,7 +277,7 @@ void Run::load_checkpoint() {
   // The identity is compared as stored when the run started (run.json), so a
   // newer wetdem that resolves more defaults still resumes an older run.
   const std::string written = meta.value("recipe", std::string());
-  const std::string expected = stored_identity_.empty() ? recipe_identity() : stored_identity_;
+  const std::string expected = stored_identity_.empty() ? recipe_identity(recipe_.resolved) : stored_identity_;
   if (written.empty())
     log("resume: " + f.string() + " records no recipe identity (written by an older wetdem): not checked");
   else if (written != expected)

@@ -6,6 +6,7 @@
 #include <map>
 #include <sstream>
 
+#include "wetdem/io/checkpoint.hpp"
 #include "wetdem/io/files.hpp"
 #include "wetdem/io/json_check.hpp"
 #include "wetdem/io/recipe.hpp"
@@ -31,16 +32,6 @@ std::string csv_cell(const std::string& x) {
   std::string q = "\"";
   for (char c : x) q += c == '"' ? std::string("\"\"") : std::string(1, c);
   return q + "\"";
-}
-
-std::string identity_of(const json& resolved) {
-  json j = resolved;
-  j.erase("wetdem");
-  std::uint64_t h = 1469598103934665603ULL;
-  for (unsigned char c : j.dump()) h = (h ^ c) * 1099511628211ULL;
-  char buf[20];
-  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
-  return buf;
 }
 
 /// A folder-safe rendering of a variant name.
@@ -156,7 +147,7 @@ Sweep load_sweep(const fs::path& file) {
     for (const auto& o : s.variants)
       if (o.name == v.name) throw RecipeError("", "two variants are both named '" + v.name + "'");
     try {
-      v.identity = identity_of(load_recipe(s.recipe, v.overrides).resolved);
+      v.identity = recipe_identity(load_recipe(s.recipe, v.overrides).resolved);
     } catch (const RecipeError& e) {
       throw RecipeError(e.pointer(), std::string("variant '") + v.name + "': " + e.what());
     }

@@ -10,6 +10,8 @@
 #include <cstdint>
 #include <string_view>
 
+#include "wetdem/hash.hpp"
+
 namespace wetdem {
 
 inline std::uint64_t splitmix64(std::uint64_t& x) {
@@ -21,9 +23,7 @@ inline std::uint64_t splitmix64(std::uint64_t& x) {
 
 /// A seed for an independent stream, from a master seed and a stream name.
 inline std::uint64_t derive_seed(std::uint64_t master, std::string_view stream) {
-  std::uint64_t h = 1469598103934665603ULL;  // FNV-1a of the stream name
-  for (char c : stream) h = (h ^ static_cast<unsigned char>(c)) * 1099511628211ULL;
-  std::uint64_t x = master ^ h;
+  std::uint64_t x = master ^ hash64(stream);
   return splitmix64(x);
 }
 

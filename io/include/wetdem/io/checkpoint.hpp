@@ -61,6 +61,10 @@ class CheckpointReader {
   std::map<std::string, std::string> sections_;
 };
 
+/// Hash of a resolved recipe without its /wetdem block: the one identity a
+/// checkpoint (meta/recipe), run.json and a sweep's record agree on.
+std::string recipe_identity(const nlohmann::json& recipe);
+
 /// Saves / restores the whole System state.  load_system() expects a System
 /// with the same composition already set (the history column names must
 /// match) and throws std::runtime_error otherwise.

@@ -79,9 +79,6 @@ class Run final : public RunContext {
   void write_run_json();
   void load_checkpoint();
   void remove_previous_run();
-  /// Hash of the resolved recipe (without the /wetdem block): a checkpoint
-  /// belongs to exactly one recipe.
-  std::string recipe_identity() const;
 
   Recipe recipe_;
   Options opt_;
