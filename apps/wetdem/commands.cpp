@@ -6,6 +6,7 @@
 #include <iostream>
 #include <sstream>
 
+#include "wetdem/io/checkpoint.hpp"
 #include "wetdem/io/recipe.hpp"
 #include "wetdem/io/run.hpp"
 #include "wetdem/module_loader.hpp"
@@ -46,6 +47,9 @@ int guarded(F f) {
     return 2;
   } catch (const ModuleError& e) {
     std::cerr << "wetdem: module error: " << e.what() << "\n";
+    return 2;
+  } catch (const io::CheckpointError& e) {
+    std::cerr << "wetdem: cannot resume: " << e.what() << "\n";
     return 2;
   } catch (const SimulationError& e) {
     std::cerr << "\nwetdem: run failed: " << e.what() << "\n";

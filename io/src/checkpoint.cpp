@@ -12,15 +12,19 @@ using nlohmann::json;
 namespace fs = std::filesystem;
 
 static const char kMagic[8] = {'W', 'E', 'T', 'D', 'E', 'M', 'C', 'K'};
-static constexpr std::uint32_t kFormat = 1;
+static constexpr std::uint32_t kFormat = 2;  // 2: section count and checksums
 
 void CheckpointWriter::put_bytes(const std::string& name, const void* data, std::size_t bytes) {
+  const std::size_t start = buffer_.size();
   const std::uint32_t n = static_cast<std::uint32_t>(name.size());
   const std::uint64_t b = bytes;
   buffer_.append(reinterpret_cast<const char*>(&n), sizeof n);
   buffer_.append(name);
   buffer_.append(reinterpret_cast<const char*>(&b), sizeof b);
   if (bytes) buffer_.append(static_cast<const char*>(data), bytes);
+  const std::uint64_t sum = hash64(std::string_view(buffer_).substr(start));
+  buffer_.append(reinterpret_cast<const char*>(&sum), sizeof sum);
+  ++count_;
 }
 
 void CheckpointWriter::put_json(const std::string& name, const json& j) {
@@ -31,43 +35,88 @@ void CheckpointWriter::put_json(const std::string& name, const json& j) {
 void CheckpointWriter::commit(const fs::path& file) const {
   std::string out(kMagic, sizeof kMagic);
   out.append(reinterpret_cast<const char*>(&kFormat), sizeof kFormat);
+  out.append(reinterpret_cast<const char*>(&count_), sizeof count_);
   out += buffer_;
   write_file_atomic(file, out);
 }
 
-CheckpointReader::CheckpointReader(const fs::path& file) : file_(file) {
-  const std::string data = read_file(file);
-  auto bad = [&](const std::string& why) { return std::runtime_error("checkpoint " + file.string() + ": " + why); };
-  if (data.size() < sizeof kMagic + 4 || data.compare(0, sizeof kMagic, kMagic, sizeof kMagic) != 0)
-    throw bad("not a wetdem checkpoint");
-  std::uint32_t format;
-  std::memcpy(&format, data.data() + sizeof kMagic, 4);
-  if (format != kFormat) throw bad("format " + std::to_string(format) + ", expected " + std::to_string(kFormat));
+CheckpointReader::CheckpointReader(const fs::path& file) : name_(file.string()) {
+  std::string data;
+  try {
+    data = read_file(file);
+  } catch (const std::exception& e) {
+    throw CheckpointError(e.what());
+  }
+  parse(data, true);
+}
+
+CheckpointReader CheckpointReader::from_bytes(std::string data, const std::string& name, bool verify) {
+  CheckpointReader r;
+  r.name_ = name;
+  r.parse(data, verify);
+  return r;
+}
+
+void CheckpointReader::parse(const std::string& data, bool verify) {
+  // Every bound is checked as "n > size - pos" (pos <= size holds), never as
+  // "pos + n > size", which a crafted n wraps past 2^64.
+  auto bad = [&](const std::string& why) { return CheckpointError(where() + why); };
+  const std::size_t size = data.size();
+  if (size < sizeof kMagic + 4 || data.compare(0, sizeof kMagic, kMagic, sizeof kMagic) != 0)
+    throw bad(size == 0 ? "empty file" : "not a wetdem checkpoint");
+  std::memcpy(&format_, data.data() + sizeof kMagic, 4);
+  if (format_ != 1 && format_ != kFormat)
+    throw bad("format " + std::to_string(format_) + ", this wetdem reads 1 and " + std::to_string(kFormat));
   std::size_t pos = sizeof kMagic + 4;
-  while (pos < data.size()) {
+  std::uint64_t count = 0;
+  if (format_ >= 2) {
+    if (size - pos < 8) throw bad("truncated (no section count)");
+    std::memcpy(&count, data.data() + pos, 8);
+    pos += 8;
+  }
+  std::uint64_t read = 0;
+  while (pos < size) {
+    const std::size_t start = pos;
     std::uint32_t n;
     std::uint64_t b;
-    if (pos + 4 > data.size()) throw bad("truncated");
+    if (size - pos < 4) throw bad("truncated after " + std::to_string(read) + " sections");
     std::memcpy(&n, data.data() + pos, 4);
     pos += 4;
-    if (pos + n + 8 > data.size()) throw bad("truncated");
+    if (n > size - pos || 8 > size - pos - n) throw bad("truncated after " + std::to_string(read) + " sections");
     std::string name = data.substr(pos, n);
     pos += n;
     std::memcpy(&b, data.data() + pos, 8);
     pos += 8;
-    if (pos + b > data.size()) throw bad("truncated section " + name);
-    sections_[name] = data.substr(pos, b);
+    const std::size_t tail = format_ >= 2 ? 8 : 0;
+    if (size - pos < tail || b > size - pos - tail) throw bad("section " + name + " is truncated");
     pos += b;
+    if (format_ >= 2) {
+      std::uint64_t sum;
+      std::memcpy(&sum, data.data() + pos, 8);
+      if (verify && sum != hash64(std::string_view(data).substr(start, pos - start)))
+        throw bad("section " + name + " is damaged (checksum mismatch)");
+      pos += 8;
+    }
+    if (sections_.count(name)) throw bad("section " + name + " appears twice");
+    sections_[name] = data.substr(pos - tail - b, b);
+    ++read;
   }
+  if (format_ >= 2 && read != count)
+    throw bad("holds " + std::to_string(read) + " sections, its header says " + std::to_string(count) +
+              " (truncated?)");
 }
 
 const std::string& CheckpointReader::section(const std::string& name) const {
   auto it = sections_.find(name);
-  if (it == sections_.end()) throw std::runtime_error("checkpoint " + file_.string() + " has no section " + name);
+  if (it == sections_.end()) throw CheckpointError(where() + "no section " + name);
   return it->second;
 }
 
-json CheckpointReader::get_json(const std::string& name) const { return json::parse(section(name)); }
+json CheckpointReader::get_json(const std::string& name) const {
+  json j = json::parse(section(name), nullptr, false);
+  if (j.is_discarded()) throw CheckpointError(where() + "section " + name + " is not valid JSON");
+  return j;
+}
 
 std::string recipe_identity(const json& recipe) {
   json j = recipe;
@@ -139,7 +188,9 @@ void save_system(CheckpointWriter& w, const System& s) {
   w.put("system/values", values);
 }
 
-void load_system(const CheckpointReader& r, System& s) {
+namespace {
+
+void load_system_sections(const CheckpointReader& r, System& s) {
   each_particle_column(
       [&](const char* n, const std::vector<double>& v) { r.get(std::string("particles/") + n, mut(v)); }, s.particles);
   r.get("particles/id", s.particles.id);
@@ -147,11 +198,11 @@ void load_system(const CheckpointReader& r, System& s) {
     const std::size_t n = s.particles.id.size();
     bool ok = n > 0;
     each_particle_column([&](const char*, const std::vector<double>& v) { ok = ok && v.size() == n; }, s.particles);
-    if (!ok) throw std::runtime_error("checkpoint: inconsistent particle columns");
+    if (!ok) throw CheckpointError(r.where() + "inconsistent particle columns");
   }
   std::vector<double> cell;
   r.get("cell/values", cell);
-  if (cell.size() != 15) throw std::runtime_error("checkpoint: bad cell section");
+  if (cell.size() != 15) throw CheckpointError(r.where() + "bad cell section");
   Cell& c = s.cell;
   for (int a = 0; a < 3; ++a) {
     c.L[a] = cell[a];
@@ -164,15 +215,17 @@ void load_system(const CheckpointReader& r, System& s) {
   c.max_strain_rate = cell[14];
   std::vector<std::uint8_t> ctrl;
   r.get("cell/control", ctrl);
-  for (int a = 0; a < 3; ++a) c.control[a] = AxisControl(ctrl.at(a));
+  if (ctrl.size() != 3 || ctrl[0] > 1 || ctrl[1] > 1 || ctrl[2] > 1)
+    throw CheckpointError(r.where() + "bad cell/control section");
+  for (int a = 0; a < 3; ++a) c.control[a] = AxisControl(ctrl[a]);
   ContactStore& k = s.contacts;
   const std::vector<std::string> names = r.get_json("contacts/columns").get<std::vector<std::string>>();
   if (names != k.names) {
     std::string want, got;
     for (const auto& x : k.names) want += " " + x;
     for (const auto& x : names) got += " " + x;
-    throw std::runtime_error("checkpoint history columns [" + got + " ] do not match the recipe's laws [" + want +
-                             " ]");
+    throw CheckpointError(r.where() + "history columns [" + got + " ] do not match the recipe's laws [" + want +
+                          " ]");
   }
   r.get("contacts/i", k.i);
   k.resize(k.i.size());
@@ -183,10 +236,10 @@ void load_system(const CheckpointReader& r, System& s) {
   r.get("contacts/state", k.state);
   const std::size_t n_grains = s.particles.size();
   const std::size_t n_pairs = k.i.size();
-  auto need = [](const char* what, std::size_t got, std::size_t want) {
+  auto need = [&](const char* what, std::size_t got, std::size_t want) {
     if (got != want)
-      throw std::runtime_error(std::string("checkpoint: ") + what + " has " + std::to_string(got) + " entries, not " +
-                               std::to_string(want) + " (a damaged or foreign checkpoint)");
+      throw CheckpointError(r.where() + what + " has " + std::to_string(got) + " entries, not " +
+                            std::to_string(want) + " (a damaged or foreign checkpoint)");
   };
   need("contacts/j", k.j.size(), n_pairs);
   need("contacts/shx", k.shx.size(), n_pairs);
@@ -195,7 +248,7 @@ void load_system(const CheckpointReader& r, System& s) {
   need("contacts/state", k.state.size(), n_pairs);
   for (std::size_t p = 0; p < k.size(); ++p)
     if (k.i[p] >= n_grains || k.j[p] >= n_grains || k.i[p] >= k.j[p])
-      throw std::runtime_error("checkpoint: contact " + std::to_string(p) + " refers to grains outside the system");
+      throw CheckpointError(r.where() + "contact " + std::to_string(p) + " refers to grains outside the system");
   each_pair_result([&](const char* n, const std::vector<double>& v) { r.get(std::string("contacts/") + n, mut(v)); },
                    k);
   each_pair_result([&](const char* n, const std::vector<double>& v) { need(n, v.size(), n_pairs); }, k);
@@ -214,7 +267,7 @@ void load_system(const CheckpointReader& r, System& s) {
   const json sys = r.get_json("system");
   std::vector<double> values;
   r.get("system/values", values);
-  if (values.size() != 14) throw std::runtime_error("checkpoint: bad system section");
+  if (values.size() != 14) throw CheckpointError(r.where() + "bad system section");
   s.dt = values[0];
   s.time = values[1];
   for (int a = 0; a < 3; ++a) nl.ref_L[a] = values[3 + a];
@@ -235,6 +288,16 @@ void load_system(const CheckpointReader& r, System& s) {
   s.restore_results(v, n, values[2]);
   s.forces_valid = sys.at("forces_valid").get<bool>();
   s.rebuild_pair_indices();
+}
+
+}  // namespace
+
+void load_system(const CheckpointReader& r, System& s) {
+  try {
+    load_system_sections(r, s);
+  } catch (const json::exception& e) {
+    throw CheckpointError(r.where() + "a JSON section (contacts/columns or system) is malformed: " + e.what());
+  }
 }
 
 }  // namespace wetdem::io

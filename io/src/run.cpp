@@ -272,7 +272,8 @@ void Run::load_checkpoint() {
     log("resume: no checkpoint in " + dir_.string() + ", starting from the beginning");
     return;
   }
-  CheckpointReader r(f);
+  const CheckpointReader r(f);
+  if (r.format() < 2) log("resume: " + f.string() + " has no checksums (written by an older wetdem): not verified");
   const json meta = r.get_json("meta");
   // The identity is compared as stored when the run started (run.json), so a
   // newer wetdem that resolves more defaults still resumes an older run.

@@ -10,6 +10,10 @@
 //                   columns by name (checked against the loaded laws)
 //   neighbours/*    reference state of the last rebuild
 //   system          dt, time, step, virial, counts
+// Layout (format 2): "WETDEMCK", u32 format, u64 number of sections, then per
+// section u32 name length, name, u64 size, data, u64 checksum (hash64 of the
+// name length, name, size and data).  A damaged section is refused by name;
+// format 1 (no count, no checksums) is still read.
 // It is written at a consistent point (between two steps) to FILE.tmp, flushed
 // and renamed, so a crash never leaves a half-written checkpoint.
 #pragma once
@@ -27,6 +31,13 @@
 
 namespace wetdem::io {
 
+/// A checkpoint that cannot be used: damaged, truncated, foreign, or not
+/// matching the recipe.  Bad input: `wetdem run --resume` exits with status 2.
+class CheckpointError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
 class CheckpointWriter {
  public:
   template <class T>
@@ -40,24 +51,36 @@ class CheckpointWriter {
 
  private:
   std::string buffer_;
+  std::uint64_t count_ = 0;
 };
 
 class CheckpointReader {
  public:
+  /// Reads and checks `file`; throws CheckpointError naming it.
   explicit CheckpointReader(const std::filesystem::path& file);
+  /// The same from bytes; `name` is used in messages.  verify = false skips
+  /// the checksums (for the fuzzer, to reach what lies behind them).
+  static CheckpointReader from_bytes(std::string data, const std::string& name, bool verify = true);
   bool has(const std::string& name) const { return sections_.count(name) > 0; }
+  /// 1: an older checkpoint without checksums.
+  std::uint32_t format() const { return format_; }
   template <class T>
   void get(const std::string& name, std::vector<T>& v) const {
     const std::string& b = section(name);
-    if (b.size() % sizeof(T) != 0) throw std::runtime_error("checkpoint section " + name + " has a bad size");
+    if (b.size() % sizeof(T) != 0) throw CheckpointError(where() + "section " + name + " has a bad size");
     v.resize(b.size() / sizeof(T));
     if (!b.empty()) std::memcpy(v.data(), b.data(), b.size());
   }
   nlohmann::json get_json(const std::string& name) const;
+  /// "checkpoint FILE: ", the start of every message about it.
+  std::string where() const { return "checkpoint " + name_ + ": "; }
 
  private:
+  CheckpointReader() = default;
+  void parse(const std::string& data, bool verify);
   const std::string& section(const std::string& name) const;
-  std::filesystem::path file_;
+  std::string name_;
+  std::uint32_t format_ = 0;
   std::map<std::string, std::string> sections_;
 };
 
@@ -67,7 +90,7 @@ std::string recipe_identity(const nlohmann::json& recipe);
 
 /// Saves / restores the whole System state.  load_system() expects a System
 /// with the same composition already set (the history column names must
-/// match) and throws std::runtime_error otherwise.
+/// match) and throws CheckpointError otherwise.
 void save_system(CheckpointWriter& w, const System& s);
 void load_system(const CheckpointReader& r, System& s);
 

@@ -1,0 +1,128 @@
+// What a run folder guarantees (docs/run-folders.md): a damaged run.json or
+// checkpoint is refused naming the file and the section (exit 2), an edited
+// run.json is refused, one writer per folder, a stop request while a resume
+// reads its checkpoint is kept, and a killed sweep's runs die with it, so a
+// rerun does not write rows twice.
+#include <gtest/gtest.h>
+
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <csignal>
+#include <cstdint>
+#include <cstring>
+#include <thread>
+
+#include <nlohmann/json.hpp>
+
+#include "cli.hpp"
+#include "wetdem/io/recipe.hpp"
+#include "wetdem/io/run.hpp"
+
+using namespace wetdem;
+namespace fs = std::filesystem;
+
+namespace {
+
+#define EXPECT_HAS(text, piece) EXPECT_NE((text).find(piece), std::string::npos) << "output was:\n" << (text)
+
+/// A finished lattice run in DIR/out (27 grains, linear + viscous).
+fs::path finished_run(const std::string& name, int steps = 300) {
+  const fs::path d = test::fresh_dir(name);
+  test::write_lattice_grains(d);
+  test::write_text(d / "recipe.json", test::lattice_recipe(R"({"protocol": "dynamics", "steps": )" +
+                                                           std::to_string(steps) + R"(, "every": 50})"));
+  const auto r = test::wetdem_cli("run " + (d / "recipe.json").string() + " --out " + (d / "out").string() + " -q");
+  EXPECT_EQ(r.status, 0) << r.output;
+  return d;
+}
+
+/// Offset of the first data byte of a section of a checkpoint (format 1 or 2).
+std::size_t section_data(const std::string& f, const std::string& name) {
+  std::uint32_t format;
+  std::memcpy(&format, f.data() + 8, 4);
+  const std::size_t sum = format >= 2 ? 8 : 0;
+  std::size_t pos = 8 + 4 + sum;
+  while (pos < f.size()) {
+    std::uint32_t n;
+    std::uint64_t b;
+    std::memcpy(&n, f.data() + pos, 4);
+    const std::string here = f.substr(pos + 4, n);
+    std::memcpy(&b, f.data() + pos + 4 + n, 8);
+    if (here == name) return pos + 4 + n + 8;
+    pos += 4 + n + 8 + b + sum;
+  }
+  ADD_FAILURE() << "no section " << name;
+  return 0;
+}
+
+std::string bin() { return WETDEM_TEST_BINARY; }
+
+/// Starts `wetdem ARGS...` in the background, its output into LOG; returns its pid.
+pid_t start(const std::vector<std::string>& args, const fs::path& log) {
+  const pid_t pid = fork();
+  if (pid == 0) {
+    unsetenv("WETDEM_MODULE_PATH");
+    if (!freopen(log.c_str(), "w", stderr)) _exit(126);
+    std::vector<std::string> a = args;
+    a.insert(a.begin(), bin());
+    std::vector<char*> argv;
+    for (auto& x : a) argv.push_back(x.data());
+    argv.push_back(nullptr);
+    execv(argv[0], argv.data());
+    _exit(127);
+  }
+  return pid;
+}
+
+int exit_status(pid_t pid) {
+  int st = 0;
+  waitpid(pid, &st, 0);
+  return WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
+}
+
+/// Waits up to 60 s for `ready`.
+template <class F>
+bool wait_for(F ready) {
+  for (int k = 0; k < 6000; ++k) {
+    if (ready()) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  return false;
+}
+
+}  // namespace
+
+
+TEST(RunFolder, AFlippedBitInTheCheckpointIsRefusedNamingTheSection) {
+  const fs::path d = finished_run("folder_flip");
+  const std::string saved = test::read_text(d / "out/checkpoint.bin");
+  for (const char* section : {"particles/wz", "particles/mass", "particles/vy", "meta"}) {
+    std::string f = saved;
+    f[section_data(f, section) + 3] ^= 0x04;
+    test::write_text(d / "out/checkpoint.bin", f);
+    const auto r = test::wetdem_cli("run --resume " + (d / "out").string() + " -q");
+    EXPECT_EQ(r.status, 2) << section << ":\n" << r.output;
+    EXPECT_HAS(r.output, "section " + std::string(section) + " is damaged (checksum mismatch)");
+  }
+  test::write_text(d / "out/checkpoint.bin", saved);
+  const auto r = test::wetdem_cli("run --resume " + (d / "out").string() + " -q");
+  EXPECT_EQ(r.status, 0) << r.output;
+}
+
+TEST(RunFolder, ACraftedSectionSizeIsRefusedAtOnce) {
+  const fs::path d = finished_run("folder_wrap");
+  std::string f = test::read_text(d / "out/checkpoint.bin");
+  const std::size_t at = section_data(f, "particles/sx") - 8;
+  // pos + size wraps to the start of this section's record: a reader adding them reads it for ever
+  const std::uint64_t wrap = 0 - std::uint64_t{4 + std::strlen("particles/sx") + 8};
+  std::memcpy(&f[at], &wrap, 8);
+  test::write_text(d / "out/checkpoint.bin", f);
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto r = test::wetdem_cli("run --resume " + (d / "out").string() + " -q");
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_HAS(r.output, "section particles/sx is truncated");
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 30.0);
+}
