@@ -95,6 +95,31 @@ bool wait_for(F ready) {
 
 }  // namespace
 
+TEST(RunFolder, UnreadableRunJsonIsRefusedNamingIt) {
+  const fs::path d = finished_run("folder_runjson");
+  const std::string out = (d / "out").string(), rj = (d / "out/run.json").string();
+  const std::string text = test::read_text(d / "out/run.json");
+  struct Case {
+    const char* what;
+    std::string content;
+    const char* says;
+  };
+  const std::vector<Case> cases = {{"truncated", text.substr(0, text.size() / 2), "is not valid JSON (truncated or damaged?)"},
+                                   {"zeroed", std::string(text.size(), '\0'), "is blank or zeroed"},
+                                   {"empty", "", "is empty"},
+                                   {"not an object", "[1, 2]", "holds no recipe"}};
+  for (const auto& c : cases) {
+    test::write_text(d / "out/run.json", c.content);
+    const auto r = test::wetdem_cli("run --resume " + out + " -q");
+    EXPECT_EQ(r.status, 2) << c.what << ":\n" << r.output;
+    EXPECT_HAS(r.output, rj + " " + c.says);
+  }
+  fs::remove(d / "out/run.json");
+  fs::create_directory(d / "out/run.json");
+  const auto r = test::wetdem_cli("run --resume " + out + " -q");
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_HAS(r.output, rj + " is not a file");
+}
 
 TEST(RunFolder, AFlippedBitInTheCheckpointIsRefusedNamingTheSection) {
   const fs::path d = finished_run("folder_flip");
@@ -125,4 +150,23 @@ TEST(RunFolder, ACraftedSectionSizeIsRefusedAtOnce) {
   EXPECT_EQ(r.status, 2) << r.output;
   EXPECT_HAS(r.output, "section particles/sx is truncated");
   EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 30.0);
+}
+
+TEST(RunFolder, AnEditedRunJsonIsRefused) {
+  const fs::path d = finished_run("folder_edit");
+  const fs::path rj = d / "out/run.json";
+  const std::string saved = test::read_text(rj);
+  auto j = nlohmann::json::parse(saved);
+  ASSERT_EQ(j["contact_laws"][0]["mu"], 0.3);
+  j["contact_laws"][0]["mu"] = 0.8;  // the stored identity is left as it was
+  test::write_text(rj, j.dump(2) + "\n");
+  auto r = test::wetdem_cli("run --resume " + (d / "out").string() + " -q");
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_HAS(r.output, "was written by another recipe than " + rj.string() + " holds now");
+  // Only the /wetdem block edited (it is not part of the recipe): resumes.
+  j = nlohmann::json::parse(saved);
+  j["wetdem"]["command"] = "edited";
+  test::write_text(rj, j.dump(2) + "\n");
+  r = test::wetdem_cli("run --resume " + (d / "out").string() + " -q");
+  EXPECT_EQ(r.status, 0) << r.output;
 }

@@ -152,17 +152,30 @@ Run::~Run() = default;
 
 std::unique_ptr<Run> Run::resume(const fs::path& dir, Options opt) {
   const fs::path rj = dir / "run.json";
-  if (!fs::exists(rj)) throw RecipeError("", "--resume " + dir.string() + ": no run.json (not a wetdem output folder)");
-  json j = json::parse(read_file(rj));
-  std::string identity;
-  if (j.contains("wetdem") && j["wetdem"].is_object() && j["wetdem"].contains("identity") &&
-      j["wetdem"]["identity"].is_string())
-    identity = j["wetdem"]["identity"].get<std::string>();
+  std::error_code ec;
+  if (!fs::exists(rj, ec)) throw RecipeError("", "--resume " + dir.string() + ": no run.json (not a wetdem output folder)");
+  if (!fs::is_regular_file(rj, ec)) throw RecipeError("", rj.string() + " is not a file (a run folder's run.json is)");
+  const std::string text = read_file(rj);
+  if (text.find_first_not_of(std::string(" \t\r\n\0", 5)) == std::string::npos)
+    throw RecipeError("", rj.string() + " is " + (text.empty() ? "empty" : "blank or zeroed") + " (" +
+                              std::to_string(text.size()) + " bytes): the run folder is damaged");
+  json j = json::parse(text, nullptr, false);
+  if (j.is_discarded()) {
+    std::string why;
+    try {
+      const json again = json::parse(text);  // for the parser's message
+    } catch (const json::exception& e) {
+      why = e.what();
+    }
+    throw RecipeError("", rj.string() + " is not valid JSON (truncated or damaged?): " + why);
+  }
+  if (!j.is_object()) throw RecipeError("", rj.string() + " holds no recipe (not a JSON object)");
+  const std::string identity = recipe_identity(j);  // of what run.json holds now
   Recipe r = parse_recipe(std::move(j), dir);
   r.file = rj;
   opt.out = dir;
   std::unique_ptr<Run> run(new Run(std::move(r), std::move(opt), true));
-  run->stored_identity_ = identity;
+  run->folder_identity_ = identity;
   run->load_checkpoint();
   return run;
 }
@@ -275,30 +288,40 @@ void Run::load_checkpoint() {
   const CheckpointReader r(f);
   if (r.format() < 2) log("resume: " + f.string() + " has no checksums (written by an older wetdem): not verified");
   const json meta = r.get_json("meta");
-  // The identity is compared as stored when the run started (run.json), so a
-  // newer wetdem that resolves more defaults still resumes an older run.
-  const std::string written = meta.value("recipe", std::string());
-  const std::string expected = stored_identity_.empty() ? recipe_identity(recipe_.resolved) : stored_identity_;
-  if (written.empty())
-    log("resume: " + f.string() + " records no recipe identity (written by an older wetdem): not checked");
-  else if (written != expected)
-    throw RecipeError("", f.string() + " was written by another recipe than " + (dir_ / "run.json").string() +
-                              ": it cannot be resumed with it (was the folder reused with --overwrite?)");
-  load_system(r, system_);
-  stage_ = meta.at("stage").get<std::size_t>();
-  const json& st = meta.at("stage_state");
-  for (std::size_t k = 0; k < st.size() && k < stage_state_.size(); ++k) stage_state_[k] = st[k];
-  integrator_->load_state(meta.at("integrator"));
-  for (auto it = meta.at("tables").begin(); it != meta.at("tables").end(); ++it) {
-    const std::uintmax_t size = it.value().get<std::uintmax_t>();
-    check_table_name(it.key());
-    std::error_code ec;
-    const std::uintmax_t now = fs::file_size(dir_ / it.key(), ec);
-    if (ec || now < size)
-      throw std::runtime_error("cannot resume: " + (dir_ / it.key()).string() + " is shorter than at the checkpoint (" +
-                               std::to_string(ec ? 0 : now) + " < " + std::to_string(size) + " bytes)");
-    truncate_file(dir_ / it.key(), size);
-    resumed_sizes_[it.key()] = size;
+  try {
+    // The checkpoint must belong to the recipe run.json holds now (an edited
+    // run.json is refused), hashed as it is written, so a newer wetdem that
+    // resolves more defaults still resumes an older run.
+    const std::string written = meta.value("recipe", std::string());
+    if (written.empty())
+      log("resume: " + f.string() + " records no recipe identity (written by an older wetdem): not checked");
+    else if (written != folder_identity_)
+      throw CheckpointError(f.string() + " was written by another recipe than " + (dir_ / "run.json").string() +
+                            " holds now: it cannot be resumed with it (was run.json edited, or the folder reused "
+                            "with --overwrite?)");
+    load_system(r, system_);
+    stage_ = meta.at("stage").get<std::size_t>();
+    if (stage_ > stage_state_.size()) throw CheckpointError(r.where() + "meta: stage " + std::to_string(stage_) +
+                                                            " beyond the recipe's " +
+                                                            std::to_string(stage_state_.size()) + " stages");
+    const json& st = meta.at("stage_state");
+    for (std::size_t k = 0; k < st.size() && k < stage_state_.size(); ++k) stage_state_[k] = st[k];
+    integrator_->load_state(meta.at("integrator"));
+    for (auto it = meta.at("tables").begin(); it != meta.at("tables").end(); ++it) {
+      const std::uintmax_t size = it.value().get<std::uintmax_t>();
+      check_table_name(it.key());
+      std::error_code ec;
+      const std::uintmax_t now = fs::file_size(dir_ / it.key(), ec);
+      if (ec || now < size)
+        throw CheckpointError((dir_ / it.key()).string() + " is shorter than at the checkpoint (" +
+                              std::to_string(ec ? 0 : now) + " < " + std::to_string(size) + " bytes)");
+      resumed_sizes_[it.key()] = size;
+    }
+    for (const auto& [name, size] : resumed_sizes_) truncate_file(dir_ / name, size);  // all checked first
+  } catch (const json::exception& e) {
+    throw CheckpointError(r.where() + "section meta is malformed: " + e.what());
+  } catch (const RecipeError& e) {
+    throw CheckpointError(r.where() + "section meta: " + e.what());
   }
   std::ostringstream m;
   m << "resumed from " << f.string() << " (stage " << stage_ << ", step " << system_.step << ", t = " << system_.time

@@ -90,7 +90,7 @@ class Run final : public RunContext {
   std::vector<nlohmann::json> stage_state_;  // restored states, consumed when a stage starts
   std::map<std::string, std::unique_ptr<TableOutput>> tables_;
   std::map<std::string, std::uintmax_t> resumed_sizes_;
-  std::string stored_identity_;  // run.json's wetdem/identity, read on resume ("" if absent)
+  std::string folder_identity_;  // recipe_identity() of run.json as read on resume
   std::ofstream log_;
   std::chrono::steady_clock::time_point last_checkpoint_, last_progress_;
   bool progress_shown_ = false;
