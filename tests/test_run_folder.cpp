@@ -170,3 +170,20 @@ TEST(RunFolder, AnEditedRunJsonIsRefused) {
   r = test::wetdem_cli("run --resume " + (d / "out").string() + " -q");
   EXPECT_EQ(r.status, 0) << r.output;
 }
+
+TEST(RunFolder, AStopRequestWhileAResumeReadsItsCheckpointIsKept) {
+  const fs::path d = test::fresh_dir("folder_signal");
+  test::write_lattice_grains(d);
+  test::write_text(d / "recipe.json",
+                   test::lattice_recipe(R"({"protocol": "dynamics", "steps": 100000000, "every": 1000000})"));
+  const pid_t first = start({"run", (d / "recipe.json").string(), "--out", (d / "out").string(), "-q"}, d / "first.log");
+  ASSERT_TRUE(wait_for([&] { return fs::exists(d / "out/run.json"); })) << test::read_text(d / "first.log");
+  kill(first, SIGTERM);
+  ASSERT_EQ(exit_status(first), 3) << test::read_text(d / "first.log");
+  io::Run::Options o;
+  o.quiet = true;
+  std::unique_ptr<io::Run> run = io::Run::resume(d / "out", o);
+  std::raise(SIGTERM);  // as if it arrived while the checkpoint was read
+  EXPECT_EQ(run->execute(), 3);
+  EXPECT_HAS(test::read_text(d / "out/log.txt"), "stopped on request");
+}

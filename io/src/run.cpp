@@ -99,9 +99,26 @@ void validate_stages(const Recipe& r, const Scales& sc) {
   }
 }
 
+/// Installed for a Run's whole life, so that a stop request while it is
+/// built or reads its checkpoint is kept until the first checkpoint point.
+struct Run::StopSignals {
+  using Handler = void (*)(int);
+  Handler old_int, old_term;
+  StopSignals() {
+    g_stop_signal = 0;
+    old_int = std::signal(SIGINT, on_stop_signal);
+    old_term = std::signal(SIGTERM, on_stop_signal);
+  }
+  ~StopSignals() {
+    std::signal(SIGINT, old_int);
+    std::signal(SIGTERM, old_term);
+  }
+};
+
 Run::Run(Recipe recipe, Options opt) : Run(std::move(recipe), std::move(opt), false) {}
 
-Run::Run(Recipe recipe, Options opt, bool resuming) : recipe_(std::move(recipe)), opt_(std::move(opt)), dir_(opt_.out) {
+Run::Run(Recipe recipe, Options opt, bool resuming)
+    : signals_(std::make_unique<StopSignals>()), recipe_(std::move(recipe)), opt_(std::move(opt)), dir_(opt_.out) {
   // Everything that can be refused is checked before the folder is touched.
   build_system(recipe_, system_, opt_.threads);
   scales_ = make_scales(recipe_, system_);
@@ -394,16 +411,6 @@ void Run::write_state(const std::string& stem, double label_value) {
 }
 
 int Run::execute() {
-  g_stop_signal = 0;
-  auto old_int = std::signal(SIGINT, on_stop_signal);
-  auto old_term = std::signal(SIGTERM, on_stop_signal);
-  struct Restore {
-    decltype(old_int) i, t;
-    ~Restore() {
-      std::signal(SIGINT, i);
-      std::signal(SIGTERM, t);
-    }
-  } restore{old_int, old_term};
   try {
     for (; stage_ < recipe_.protocol_objects.size(); ++stage_) {
       Protocol& p = *recipe_.protocol_objects[stage_];

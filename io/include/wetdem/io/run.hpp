@@ -75,11 +75,13 @@ class Run final : public RunContext {
   void write_checkpoint();
 
  private:
+  struct StopSignals;
   Run(Recipe recipe, Options opt, bool resuming);
   void write_run_json();
   void load_checkpoint();
   void remove_previous_run();
 
+  std::unique_ptr<StopSignals> signals_;  // SIGINT/SIGTERM ask for a checkpoint and a stop
   Recipe recipe_;
   Options opt_;
   std::filesystem::path dir_;
