@@ -171,6 +171,33 @@ TEST(RunFolder, AnEditedRunJsonIsRefused) {
   EXPECT_EQ(r.status, 0) << r.output;
 }
 
+TEST(RunFolder, OneWriterPerFolder) {
+  const fs::path d = test::fresh_dir("folder_lock");
+  test::write_lattice_grains(d);
+  test::write_text(d / "recipe.json",
+                   test::lattice_recipe(R"({"protocol": "dynamics", "steps": 100000000, "every": 1000000})"));
+  const std::string out = (d / "out").string();
+  const pid_t first = start({"run", (d / "recipe.json").string(), "--out", out, "-q"}, d / "first.log");
+  ASSERT_TRUE(wait_for([&] { return fs::exists(d / "out/run.json"); })) << test::read_text(d / "first.log");
+  const auto t0 = std::chrono::steady_clock::now();
+  auto r = test::wetdem_cli("run --resume " + out + " -q");
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_HAS(r.output, out + " is in use by another wetdem process (pid " + std::to_string(first) + ")");
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 10.0) << "refused at once";
+  r = test::wetdem_cli("run " + (d / "recipe.json").string() + " --out " + out + " --overwrite -q");
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_HAS(r.output, "is in use by another wetdem process");
+  EXPECT_TRUE(fs::exists(d / "out/run.json")) << "the refused writer removed nothing";
+  kill(first, SIGTERM);
+  EXPECT_EQ(exit_status(first), 3) << test::read_text(d / "first.log");
+  // The holder is gone: the lock is free again (the kernel released it).
+  const pid_t second = start({"run", "--resume", out, "-q"}, d / "second.log");
+  ASSERT_TRUE(wait_for([&] { return test::read_text(d / "out/log.txt").find("resumed from") != std::string::npos; }))
+      << test::read_text(d / "second.log");
+  kill(second, SIGTERM);
+  EXPECT_EQ(exit_status(second), 3) << test::read_text(d / "second.log");
+}
+
 TEST(RunFolder, AStopRequestWhileAResumeReadsItsCheckpointIsKept) {
   const fs::path d = test::fresh_dir("folder_signal");
   test::write_lattice_grains(d);

@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "wetdem/io/checkpoint.hpp"
+#include "wetdem/io/files.hpp"
 #include "wetdem/io/recipe.hpp"
 #include "wetdem/io/run.hpp"
 #include "wetdem/module_loader.hpp"
@@ -50,6 +51,9 @@ int guarded(F f) {
     return 2;
   } catch (const io::CheckpointError& e) {
     std::cerr << "wetdem: cannot resume: " << e.what() << "\n";
+    return 2;
+  } catch (const io::FolderInUse& e) {
+    std::cerr << "wetdem: " << e.what() << "\n";
     return 2;
   } catch (const SimulationError& e) {
     std::cerr << "\nwetdem: run failed: " << e.what() << "\n";

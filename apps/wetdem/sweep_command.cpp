@@ -14,6 +14,7 @@
 #include <fstream>
 #include <iostream>
 #include <map>
+#include <memory>
 #include <sstream>
 
 #include "commands.hpp"
@@ -143,8 +144,16 @@ int cmd_sweep(const std::vector<std::string>& args) {
       return 2;
     }
     std::cerr << "sweep: resuming " << dir.string() << "\n";
-  } else if (fs::exists(dir) && !fs::is_empty(dir, ec)) {
+  } else if (fs::exists(dir) && !io::empty_but_lock(dir)) {
     std::cerr << "wetdem: output folder " << dir.string() << " is not empty and holds no sweep\n";
+    return 2;
+  }
+  fs::create_directories(dir);
+  std::unique_ptr<io::FolderLock> lock;  // one sweep per folder
+  try {
+    lock = std::make_unique<io::FolderLock>(dir);
+  } catch (const io::FolderInUse& e) {
+    std::cerr << "wetdem: " << e.what() << "\n";
     return 2;
   }
   fs::create_directories(dir / "logs");

@@ -2,9 +2,11 @@
 #include "wetdem/io/files.hpp"
 
 #include <fcntl.h>
+#include <sys/file.h>
 #include <unistd.h>
 
 #include <cerrno>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <sstream>
@@ -115,6 +117,63 @@ void truncate_file(const fs::path& path, std::uintmax_t size) {
   std::error_code ec;
   fs::resize_file(path, size, ec);
   if (ec) throw std::runtime_error("cannot truncate " + path.string() + ": " + ec.message());
+}
+
+namespace {
+
+long read_pid(int fd) {
+  char buf[32] = {};
+  const ssize_t n = ::pread(fd, buf, sizeof buf - 1, 0);
+  return n > 0 ? std::strtol(buf, nullptr, 10) : -1;
+}
+
+}  // namespace
+
+FolderLock::FolderLock(const fs::path& dir) {
+  const fs::path file = dir / kFile;
+  fd_ = ::open(file.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  if (fd_ < 0) throw std::runtime_error("cannot create " + quoted(file) + ": " + errno_text(errno));
+  if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+    const int err = errno;
+    const long pid = read_pid(fd_);
+    ::close(fd_);
+    fd_ = -1;
+    if (err != EWOULDBLOCK) throw std::runtime_error("cannot lock " + quoted(file) + ": " + errno_text(err));
+    throw FolderInUse(dir.string() + " is in use by another wetdem process" +
+                      (pid > 0 ? " (pid " + std::to_string(pid) + ")" : std::string()) +
+                      ": one writer per folder. Wait for it to end, or stop it (kill -TERM PID) first");
+  }
+  const std::string pid = std::to_string(::getpid()) + "\n";
+  if (::ftruncate(fd_, 0) != 0 || ::pwrite(fd_, pid.data(), pid.size(), 0) != static_cast<ssize_t>(pid.size())) {
+    const int err = errno;
+    ::close(fd_);
+    fd_ = -1;
+    throw std::runtime_error("cannot write " + quoted(file) + ": " + errno_text(err));
+  }
+}
+
+FolderLock::~FolderLock() {
+  if (fd_ >= 0) ::close(fd_);  // releases the lock
+}
+
+long FolderLock::holder(const fs::path& dir) {
+  const int fd = ::open((dir / kFile).c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return 0;
+  if (::flock(fd, LOCK_EX | LOCK_NB) == 0) {
+    ::flock(fd, LOCK_UN);
+    ::close(fd);
+    return 0;
+  }
+  const long pid = read_pid(fd);
+  ::close(fd);
+  return pid > 0 ? pid : -1;
+}
+
+bool empty_but_lock(const fs::path& dir) {
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(dir, ec))
+    if (e.path().filename() != FolderLock::kFile) return false;
+  return true;
 }
 
 }  // namespace wetdem::io

@@ -74,7 +74,7 @@ class CsvTable final : public TableOutput {
 void check_table_name(const std::string& name) {
   if (name.empty() || name.find('/') != std::string::npos || name == "." || name == ".." || name[0] == '.')
     throw RecipeError("", "output table name '" + name + "' must be a plain file name inside the output folder");
-  for (const char* own : {"run.json", "log.txt", "checkpoint.bin", "checkpoint.bin.tmp", "states"})
+  for (const char* own : {"run.json", "log.txt", "checkpoint.bin", "checkpoint.bin.tmp", "states", FolderLock::kFile})
     if (name == own) throw RecipeError("", "output table name '" + name + "' is one of the run's own files");
 }
 
@@ -115,10 +115,15 @@ struct Run::StopSignals {
   }
 };
 
-Run::Run(Recipe recipe, Options opt) : Run(std::move(recipe), std::move(opt), false) {}
+Run::Run(Recipe recipe, Options opt) : Run(std::move(recipe), std::move(opt), nullptr) {}
 
-Run::Run(Recipe recipe, Options opt, bool resuming)
-    : signals_(std::make_unique<StopSignals>()), recipe_(std::move(recipe)), opt_(std::move(opt)), dir_(opt_.out) {
+Run::Run(Recipe recipe, Options opt, std::unique_ptr<FolderLock> lock)
+    : signals_(std::make_unique<StopSignals>()),
+      lock_(std::move(lock)),
+      recipe_(std::move(recipe)),
+      opt_(std::move(opt)),
+      dir_(opt_.out) {
+  const bool resuming = lock_ != nullptr;
   // Everything that can be refused is checked before the folder is touched.
   build_system(recipe_, system_, opt_.threads);
   scales_ = make_scales(recipe_, system_);
@@ -129,15 +134,18 @@ Run::Run(Recipe recipe, Options opt, bool resuming)
   if (!resuming) {
     if (fs::exists(dir_, ec) && !fs::is_directory(dir_, ec))
       throw RecipeError("", "--out " + dir_.string() + " exists and is not a folder");
-    if (fs::is_directory(dir_, ec) && !fs::is_empty(dir_, ec)) {
-      if (!opt_.overwrite)
+    const auto refuse_non_empty = [&] {
+      if (fs::is_directory(dir_, ec) && !empty_but_lock(dir_) && !opt_.overwrite)
         throw RecipeError("", "output folder " + dir_.string() +
                                   " is not empty: wetdem does not overwrite results it did not write. Choose another "
                                   "--out, resume it with --resume, or pass --overwrite");
-      remove_previous_run();
-    }
+    };
+    refuse_non_empty();
     fs::create_directories(dir_, ec);
     if (ec) throw std::runtime_error("cannot create " + dir_.string() + ": " + ec.message());
+    lock_ = std::make_unique<FolderLock>(dir_);  // before anything is written
+    refuse_non_empty();                          // again: another process may have written meanwhile
+    if (!empty_but_lock(dir_)) remove_previous_run();
   }
   log_.open(dir_ / "log.txt", std::ios::app);
   last_checkpoint_ = last_progress_ = std::chrono::steady_clock::now();
@@ -172,6 +180,7 @@ std::unique_ptr<Run> Run::resume(const fs::path& dir, Options opt) {
   std::error_code ec;
   if (!fs::exists(rj, ec)) throw RecipeError("", "--resume " + dir.string() + ": no run.json (not a wetdem output folder)");
   if (!fs::is_regular_file(rj, ec)) throw RecipeError("", rj.string() + " is not a file (a run folder's run.json is)");
+  auto lock = std::make_unique<FolderLock>(dir);  // before anything is read or written
   const std::string text = read_file(rj);
   if (text.find_first_not_of(std::string(" \t\r\n\0", 5)) == std::string::npos)
     throw RecipeError("", rj.string() + " is " + (text.empty() ? "empty" : "blank or zeroed") + " (" +
@@ -191,7 +200,7 @@ std::unique_ptr<Run> Run::resume(const fs::path& dir, Options opt) {
   Recipe r = parse_recipe(std::move(j), dir);
   r.file = rj;
   opt.out = dir;
-  std::unique_ptr<Run> run(new Run(std::move(r), std::move(opt), true));
+  std::unique_ptr<Run> run(new Run(std::move(r), std::move(opt), std::move(lock)));
   run->folder_identity_ = identity;
   run->load_checkpoint();
   return run;

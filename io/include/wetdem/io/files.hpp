@@ -1,6 +1,7 @@
 // wetdem/io/files.hpp — small file utilities shared by the outputs.
 #pragma once
 #include <filesystem>
+#include <stdexcept>
 #include <string>
 #include <string_view>
 
@@ -31,6 +32,33 @@ class AtomicFileWriter {
   std::string buf_;
   bool committed_ = false;
 };
+
+/// Another process holds a folder's lock.
+class FolderInUse : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// One writer per folder: an exclusive flock on DIR/wetdem.lock, held while
+/// the object lives and released by the kernel when the process dies.  The
+/// file holds the holder's pid; it is never removed.
+class FolderLock {
+ public:
+  static constexpr const char* kFile = "wetdem.lock";
+  /// Takes the lock at once or throws FolderInUse naming the holder.
+  explicit FolderLock(const std::filesystem::path& dir);
+  ~FolderLock();
+  FolderLock(const FolderLock&) = delete;
+  FolderLock& operator=(const FolderLock&) = delete;
+  /// The pid of the process holding DIR's lock (-1 if unknown), 0 if none.
+  static long holder(const std::filesystem::path& dir);
+
+ private:
+  int fd_ = -1;
+};
+
+/// Whether `dir` holds nothing but (possibly) its lock file.
+bool empty_but_lock(const std::filesystem::path& dir);
 
 /// Writes `content` to `path` atomically with an AtomicFileWriter: a crash
 /// never leaves a truncated file under the final name.

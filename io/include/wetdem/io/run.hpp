@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "wetdem/integrator.hpp"
+#include "wetdem/io/files.hpp"
 #include "wetdem/io/recipe.hpp"
 #include "wetdem/protocol.hpp"
 #include "wetdem/system.hpp"
@@ -76,12 +77,14 @@ class Run final : public RunContext {
 
  private:
   struct StopSignals;
-  Run(Recipe recipe, Options opt, bool resuming);
+  /// `lock` non-null: resuming the folder it holds.
+  Run(Recipe recipe, Options opt, std::unique_ptr<FolderLock> lock);
   void write_run_json();
   void load_checkpoint();
   void remove_previous_run();
 
   std::unique_ptr<StopSignals> signals_;  // SIGINT/SIGTERM ask for a checkpoint and a stop
+  std::unique_ptr<FolderLock> lock_;      // one writer per run folder
   Recipe recipe_;
   Options opt_;
   std::filesystem::path dir_;
