@@ -214,3 +214,48 @@ TEST(RunFolder, AStopRequestWhileAResumeReadsItsCheckpointIsKept) {
   EXPECT_EQ(run->execute(), 3);
   EXPECT_HAS(test::read_text(d / "out/log.txt"), "stopped on request");
 }
+
+// The issue's scenario at a small scale: `wetdem sweep -j 2 &`, kill -9 the
+// sweep while both variants run, rerun it at once.  The first sweep's runs
+// die with it, so the rerun resumes folders nobody else writes.
+TEST(RunFolder, AKilledSweepsRunsDieWithItAndTheRerunWritesEveryRowOnce) {
+  const fs::path d = test::fresh_dir("folder_sweep_kill");
+  test::write_lattice_grains(d);
+  const int steps = 300000, every = 10000;
+  test::write_text(d / "recipe.json", test::lattice_recipe(R"({"protocol": "dynamics", "steps": )" +
+                                                           std::to_string(steps) + R"(, "every": )" +
+                                                           std::to_string(every) + "}"));
+  {  // checkpoint often, so that the kill falls between checkpoints with rows written
+    auto j = nlohmann::json::parse(test::read_text(d / "recipe.json"));
+    j["output"]["checkpoint_minutes"] = 0.005;
+    test::write_text(d / "recipe.json", j.dump(2));
+  }
+  test::write_text(d / "sweep.json",
+                   R"({"recipe": "recipe.json", "grid": {"/contact_laws/0/mu": [0.1, 0.2]}, "table": "dynamics.csv"})");
+  const std::vector<std::string> args = {"sweep", (d / "sweep.json").string(), "--out", (d / "out").string(), "-j", "2"};
+  const pid_t sweep = start(args, d / "sweep1.log");
+  const auto rows = [&](const char* v) {
+    const std::string t = test::read_text(d / "out" / v / "dynamics.csv");
+    return static_cast<int>(std::count(t.begin(), t.end(), '\n'));
+  };
+  ASSERT_TRUE(wait_for([&] { return rows("mu=0.1") >= 4 && rows("mu=0.2") >= 4; })) << test::read_text(d / "sweep1.log");
+  ASSERT_LT(rows("mu=0.1"), 2 + steps / every) << "the variants ran too fast to be interrupted";
+  kill(sweep, SIGKILL);
+  EXPECT_EQ(exit_status(sweep), 128 + SIGKILL);
+  const pid_t rerun = start(args, d / "sweep2.log");
+  EXPECT_EQ(exit_status(rerun), 0) << test::read_text(d / "sweep2.log");
+  const std::string results = test::read_text(d / "out/results.csv");
+  EXPECT_EQ(std::count(results.begin(), results.end(), '\n'), 1 + 2 * (1 + steps / every)) << results;
+  for (const char* v : {"mu=0.1", "mu=0.2"}) {
+    const std::string t = test::read_text(d / "out" / v / "dynamics.csv");
+    EXPECT_EQ(rows(v), 2 + steps / every) << v << ":\n" << t;
+    long last = -1;  // steps strictly increase: no row written twice
+    std::size_t p = t.find('\n') + 1;
+    while (p < t.size()) {
+      const long step = std::stol(t.substr(p, t.find(',', p) - p));
+      EXPECT_GT(step, last) << v;
+      last = step;
+      p = t.find('\n', p) + 1;
+    }
+  }
+}

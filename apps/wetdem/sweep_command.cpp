@@ -4,6 +4,7 @@
 // redone; unfinished ones continue from their checkpoint), and gathers one
 // table of all results in DIR/results.csv.  DIR/status.csv tells what ran.
 #include <signal.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -47,6 +48,11 @@ std::string self_exe() {
 /// Starts `wetdem run` for one variant; its terminal output goes to DIR/logs/<name>.txt.
 pid_t launch(const io::Sweep& s, const io::SweepVariant& v, const fs::path& dir, int threads) {
   const fs::path run_dir = dir / v.name;
+  // A run left by a killed sweep may still be checkpointing: let it finish.
+  for (int k = 0; k < 600 && io::FolderLock::holder(run_dir) != 0; ++k) {
+    if (k == 0) std::cerr << "sweep: waiting for " << v.name << ": its folder is still in use\n";
+    usleep(100000);
+  }
   const bool resume = fs::exists(run_dir / "run.json");
   std::vector<std::string> args = {self_exe(), "run"};
   if (resume) {
@@ -58,8 +64,11 @@ pid_t launch(const io::Sweep& s, const io::SweepVariant& v, const fs::path& dir,
   }
   args.insert(args.end(), {"--threads", std::to_string(threads)});
   const fs::path log = dir / "logs" / (v.name + ".txt");
+  const pid_t parent = getpid();
   const pid_t pid = fork();
   if (pid == 0) {
+    // The run dies with the sweep (SIGTERM: it checkpoints and stops), even on kill -9.
+    if (prctl(PR_SET_PDEATHSIG, SIGTERM) != 0 || getppid() != parent) _exit(3);
     FILE* f = std::fopen(log.c_str(), "a");
     if (f) {
       dup2(fileno(f), STDOUT_FILENO);
