@@ -240,6 +240,9 @@ TEST(RunFolder, AKilledSweepsRunsDieWithItAndTheRerunWritesEveryRowOnce) {
   };
   ASSERT_TRUE(wait_for([&] { return rows("mu=0.1") >= 4 && rows("mu=0.2") >= 4; })) << test::read_text(d / "sweep1.log");
   ASSERT_LT(rows("mu=0.1"), 2 + steps / every) << "the variants ran too fast to be interrupted";
+  const auto second = test::wetdem_cli("sweep " + (d / "sweep.json").string() + " --out " + (d / "out").string());
+  EXPECT_EQ(second.status, 2) << second.output;  // one sweep per folder
+  EXPECT_HAS(second.output, "is in use by another wetdem process (pid " + std::to_string(sweep) + ")");
   kill(sweep, SIGKILL);
   EXPECT_EQ(exit_status(sweep), 128 + SIGKILL);
   const pid_t rerun = start(args, d / "sweep2.log");
