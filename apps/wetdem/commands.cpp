@@ -6,6 +6,8 @@
 #include <iostream>
 #include <sstream>
 
+#include "wetdem/io/checkpoint.hpp"
+#include "wetdem/io/files.hpp"
 #include "wetdem/io/recipe.hpp"
 #include "wetdem/io/run.hpp"
 #include "wetdem/module_loader.hpp"
@@ -46,6 +48,12 @@ int guarded(F f) {
     return 2;
   } catch (const ModuleError& e) {
     std::cerr << "wetdem: module error: " << e.what() << "\n";
+    return 2;
+  } catch (const io::CheckpointError& e) {
+    std::cerr << "wetdem: cannot resume: " << e.what() << "\n";
+    return 2;
+  } catch (const io::FolderInUse& e) {
+    std::cerr << "wetdem: " << e.what() << "\n";
     return 2;
   } catch (const SimulationError& e) {
     std::cerr << "\nwetdem: run failed: " << e.what() << "\n";

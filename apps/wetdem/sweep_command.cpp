@@ -4,6 +4,7 @@
 // redone; unfinished ones continue from their checkpoint), and gathers one
 // table of all results in DIR/results.csv.  DIR/status.csv tells what ran.
 #include <signal.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -16,6 +17,7 @@
 #include <fstream>
 #include <iostream>
 #include <map>
+#include <memory>
 #include <set>
 #include <sstream>
 
@@ -65,10 +67,19 @@ std::vector<std::string> run_args(const io::Sweep& s, const io::SweepVariant& v,
 
 /// Starts `wetdem run` for one variant; its terminal output goes to DIR/logs/<name>.txt.
 pid_t launch(const io::Sweep& s, const io::SweepVariant& v, const fs::path& dir, int threads) {
+  const fs::path run_dir = dir / v.name;
+  // A run left by a killed sweep may still be checkpointing: let it finish.
+  for (int k = 0; k < 600 && io::FolderLock::holder(run_dir) != 0; ++k) {
+    if (k == 0) std::cerr << "sweep: waiting for " << v.name << ": its folder is still in use\n";
+    usleep(100000);
+  }
   std::vector<std::string> args = run_args(s, v, dir, threads);
   const fs::path log = dir / "logs" / (v.name + ".txt");
+  const pid_t parent = getpid();
   const pid_t pid = fork();
   if (pid == 0) {
+    // The run dies with the sweep (SIGTERM: it checkpoints and stops), even on kill -9.
+    if (prctl(PR_SET_PDEATHSIG, SIGTERM) != 0 || getppid() != parent) _exit(3);
     FILE* f = std::fopen(log.c_str(), "a");
     if (f) {
       dup2(fileno(f), STDOUT_FILENO);
@@ -130,7 +141,7 @@ int open_sweep_dir(const io::Sweep& s, const fs::path& dir, bool write, bool ann
     // Variant folders may be there already: made by the `wetdem run` lines of
     // --list, or by a runner (Snakemake makes its jobs' folders); each is
     // checked against its variant's recipe when it is used.
-    std::set<std::string> own = {"sweep.json", "logs"};
+    std::set<std::string> own = {"sweep.json", "logs", "wetdem.lock"};
     for (const auto& v : s.variants) own.insert(v.name);
     std::error_code ec;
     for (const auto& e : fs::directory_iterator(dir, ec)) {
@@ -501,10 +512,19 @@ int cmd_sweep(const std::vector<std::string>& args) {
       return slurm(s, dir, o);
     }
   } catch (const std::exception& e) {
-    std::cerr << "wetdem: sweep failed: " << e.what() << "\n";
+    std::cerr << "wetdem: sweep failed: " << e.what() << "
+";
     return 1;
   }
   if (const int st = open_sweep_dir(s, dir, true, true)) return st;
+  std::unique_ptr<io::FolderLock> lock;  // one in-process sweep per folder
+  try {
+    lock = std::make_unique<io::FolderLock>(dir);
+  } catch (const io::FolderInUse& e) {
+    std::cerr << "wetdem: " << e.what() << "
+";
+    return 2;
+  }
   std::error_code ec;
 
   std::map<std::string, std::string> status;

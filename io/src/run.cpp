@@ -74,7 +74,7 @@ class CsvTable final : public TableOutput {
 void check_table_name(const std::string& name) {
   if (name.empty() || name.find('/') != std::string::npos || name == "." || name == ".." || name[0] == '.')
     throw RecipeError("", "output table name '" + name + "' must be a plain file name inside the output folder");
-  for (const char* own : {"run.json", "log.txt", "checkpoint.bin", "checkpoint.bin.tmp", "states"})
+  for (const char* own : {"run.json", "log.txt", "checkpoint.bin", "checkpoint.bin.tmp", "states", FolderLock::kFile})
     if (name == own) throw RecipeError("", "output table name '" + name + "' is one of the run's own files");
 }
 
@@ -99,9 +99,31 @@ void validate_stages(const Recipe& r, const Scales& sc) {
   }
 }
 
-Run::Run(Recipe recipe, Options opt) : Run(std::move(recipe), std::move(opt), false) {}
+/// Installed for a Run's whole life, so that a stop request while it is
+/// built or reads its checkpoint is kept until the first checkpoint point.
+struct Run::StopSignals {
+  using Handler = void (*)(int);
+  Handler old_int, old_term;
+  StopSignals() {
+    g_stop_signal = 0;
+    old_int = std::signal(SIGINT, on_stop_signal);
+    old_term = std::signal(SIGTERM, on_stop_signal);
+  }
+  ~StopSignals() {
+    std::signal(SIGINT, old_int);
+    std::signal(SIGTERM, old_term);
+  }
+};
 
-Run::Run(Recipe recipe, Options opt, bool resuming) : recipe_(std::move(recipe)), opt_(std::move(opt)), dir_(opt_.out) {
+Run::Run(Recipe recipe, Options opt) : Run(std::move(recipe), std::move(opt), nullptr) {}
+
+Run::Run(Recipe recipe, Options opt, std::unique_ptr<FolderLock> lock)
+    : signals_(std::make_unique<StopSignals>()),
+      lock_(std::move(lock)),
+      recipe_(std::move(recipe)),
+      opt_(std::move(opt)),
+      dir_(opt_.out) {
+  const bool resuming = lock_ != nullptr;
   // Everything that can be refused is checked before the folder is touched.
   build_system(recipe_, system_, opt_.threads);
   scales_ = make_scales(recipe_, system_);
@@ -112,15 +134,18 @@ Run::Run(Recipe recipe, Options opt, bool resuming) : recipe_(std::move(recipe))
   if (!resuming) {
     if (fs::exists(dir_, ec) && !fs::is_directory(dir_, ec))
       throw RecipeError("", "--out " + dir_.string() + " exists and is not a folder");
-    if (fs::is_directory(dir_, ec) && !fs::is_empty(dir_, ec)) {
-      if (!opt_.overwrite)
+    const auto refuse_non_empty = [&] {
+      if (fs::is_directory(dir_, ec) && !empty_but_lock(dir_) && !opt_.overwrite)
         throw RecipeError("", "output folder " + dir_.string() +
                                   " is not empty: wetdem does not overwrite results it did not write. Choose another "
                                   "--out, resume it with --resume, or pass --overwrite");
-      remove_previous_run();
-    }
+    };
+    refuse_non_empty();
     fs::create_directories(dir_, ec);
     if (ec) throw std::runtime_error("cannot create " + dir_.string() + ": " + ec.message());
+    lock_ = std::make_unique<FolderLock>(dir_);  // before anything is written
+    refuse_non_empty();                          // again: another process may have written meanwhile
+    if (!empty_but_lock(dir_)) remove_previous_run();
   }
   log_.open(dir_ / "log.txt", std::ios::app);
   last_checkpoint_ = last_progress_ = std::chrono::steady_clock::now();
@@ -148,31 +173,35 @@ void Run::remove_previous_run() {
   }
 }
 
-std::string Run::recipe_identity() const {
-  json j = recipe_.resolved;
-  j.erase("wetdem");
-  std::uint64_t h = 1469598103934665603ULL;  // FNV-1a of the canonical dump
-  for (unsigned char c : j.dump()) h = (h ^ c) * 1099511628211ULL;
-  char buf[20];
-  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
-  return buf;
-}
-
 Run::~Run() = default;
 
 std::unique_ptr<Run> Run::resume(const fs::path& dir, Options opt) {
   const fs::path rj = dir / "run.json";
-  if (!fs::exists(rj)) throw RecipeError("", "--resume " + dir.string() + ": no run.json (not a wetdem output folder)");
-  json j = json::parse(read_file(rj));
-  std::string identity;
-  if (j.contains("wetdem") && j["wetdem"].is_object() && j["wetdem"].contains("identity") &&
-      j["wetdem"]["identity"].is_string())
-    identity = j["wetdem"]["identity"].get<std::string>();
+  std::error_code ec;
+  if (!fs::exists(rj, ec)) throw RecipeError("", "--resume " + dir.string() + ": no run.json (not a wetdem output folder)");
+  if (!fs::is_regular_file(rj, ec)) throw RecipeError("", rj.string() + " is not a file (a run folder's run.json is)");
+  auto lock = std::make_unique<FolderLock>(dir);  // before anything is read or written
+  const std::string text = read_file(rj);
+  if (text.find_first_not_of(std::string(" \t\r\n\0", 5)) == std::string::npos)
+    throw RecipeError("", rj.string() + " is " + (text.empty() ? "empty" : "blank or zeroed") + " (" +
+                              std::to_string(text.size()) + " bytes): the run folder is damaged");
+  json j = json::parse(text, nullptr, false);
+  if (j.is_discarded()) {
+    std::string why;
+    try {
+      const json again = json::parse(text);  // for the parser's message
+    } catch (const json::exception& e) {
+      why = e.what();
+    }
+    throw RecipeError("", rj.string() + " is not valid JSON (truncated or damaged?): " + why);
+  }
+  if (!j.is_object()) throw RecipeError("", rj.string() + " holds no recipe (not a JSON object)");
+  const std::string identity = recipe_identity(j);  // of what run.json holds now
   Recipe r = parse_recipe(std::move(j), dir);
   r.file = rj;
   opt.out = dir;
-  std::unique_ptr<Run> run(new Run(std::move(r), std::move(opt), true));
-  run->stored_identity_ = identity;
+  std::unique_ptr<Run> run(new Run(std::move(r), std::move(opt), std::move(lock)));
+  run->folder_identity_ = identity;
   run->load_checkpoint();
   return run;
 }
@@ -193,7 +222,7 @@ void Run::write_run_json() {
   j["wetdem"] = {{"version", WETDEM_VERSION},
                  {"git_revision", WETDEM_GIT_REVISION},
                  {"abi", kAbiVersion},
-                 {"identity", recipe_identity()},  // what the checkpoints must match
+                 {"identity", recipe_identity(recipe_.resolved)},  // what the checkpoints must match
                  {"recipe_file", recipe_.file.string()},
                  {"command", opt_.command},
                  {"threads", opt_.threads},
@@ -268,7 +297,7 @@ void Run::write_checkpoint() {
                       {"stage_state", stages},
                       {"integrator", integrator_->save_state()},
                       {"tables", tables},
-                      {"recipe", recipe_identity()},
+                      {"recipe", recipe_identity(recipe_.resolved)},
                       {"modules", modules},
                       {"written", now_iso()}});
   save_system(w, system_);
@@ -282,32 +311,43 @@ void Run::load_checkpoint() {
     log("resume: no checkpoint in " + dir_.string() + ", starting from the beginning");
     return;
   }
-  CheckpointReader r(f);
+  const CheckpointReader r(f);
+  if (r.format() < 2) log("resume: " + f.string() + " has no checksums (written by an older wetdem): not verified");
   const json meta = r.get_json("meta");
-  // The identity is compared as stored when the run started (run.json), so a
-  // newer wetdem that resolves more defaults still resumes an older run.
-  const std::string written = meta.value("recipe", std::string());
-  const std::string expected = stored_identity_.empty() ? recipe_identity() : stored_identity_;
-  if (written.empty())
-    log("resume: " + f.string() + " records no recipe identity (written by an older wetdem): not checked");
-  else if (written != expected)
-    throw RecipeError("", f.string() + " was written by another recipe than " + (dir_ / "run.json").string() +
-                              ": it cannot be resumed with it (was the folder reused with --overwrite?)");
-  load_system(r, system_);
-  stage_ = meta.at("stage").get<std::size_t>();
-  const json& st = meta.at("stage_state");
-  for (std::size_t k = 0; k < st.size() && k < stage_state_.size(); ++k) stage_state_[k] = st[k];
-  integrator_->load_state(meta.at("integrator"));
-  for (auto it = meta.at("tables").begin(); it != meta.at("tables").end(); ++it) {
-    const std::uintmax_t size = it.value().get<std::uintmax_t>();
-    check_table_name(it.key());
-    std::error_code ec;
-    const std::uintmax_t now = fs::file_size(dir_ / it.key(), ec);
-    if (ec || now < size)
-      throw std::runtime_error("cannot resume: " + (dir_ / it.key()).string() + " is shorter than at the checkpoint (" +
-                               std::to_string(ec ? 0 : now) + " < " + std::to_string(size) + " bytes)");
-    truncate_file(dir_ / it.key(), size);
-    resumed_sizes_[it.key()] = size;
+  try {
+    // The checkpoint must belong to the recipe run.json holds now (an edited
+    // run.json is refused), hashed as it is written, so a newer wetdem that
+    // resolves more defaults still resumes an older run.
+    const std::string written = meta.value("recipe", std::string());
+    if (written.empty())
+      log("resume: " + f.string() + " records no recipe identity (written by an older wetdem): not checked");
+    else if (written != folder_identity_)
+      throw CheckpointError(f.string() + " was written by another recipe than " + (dir_ / "run.json").string() +
+                            " holds now: it cannot be resumed with it (was run.json edited, or the folder reused "
+                            "with --overwrite?)");
+    load_system(r, system_);
+    stage_ = meta.at("stage").get<std::size_t>();
+    if (stage_ > stage_state_.size()) throw CheckpointError(r.where() + "meta: stage " + std::to_string(stage_) +
+                                                            " beyond the recipe's " +
+                                                            std::to_string(stage_state_.size()) + " stages");
+    const json& st = meta.at("stage_state");
+    for (std::size_t k = 0; k < st.size() && k < stage_state_.size(); ++k) stage_state_[k] = st[k];
+    integrator_->load_state(meta.at("integrator"));
+    for (auto it = meta.at("tables").begin(); it != meta.at("tables").end(); ++it) {
+      const std::uintmax_t size = it.value().get<std::uintmax_t>();
+      check_table_name(it.key());
+      std::error_code ec;
+      const std::uintmax_t now = fs::file_size(dir_ / it.key(), ec);
+      if (ec || now < size)
+        throw CheckpointError((dir_ / it.key()).string() + " is shorter than at the checkpoint (" +
+                              std::to_string(ec ? 0 : now) + " < " + std::to_string(size) + " bytes)");
+      resumed_sizes_[it.key()] = size;
+    }
+    for (const auto& [name, size] : resumed_sizes_) truncate_file(dir_ / name, size);  // all checked first
+  } catch (const json::exception& e) {
+    throw CheckpointError(r.where() + "section meta is malformed: " + e.what());
+  } catch (const RecipeError& e) {
+    throw CheckpointError(r.where() + "section meta: " + e.what());
   }
   std::ostringstream m;
   m << "resumed from " << f.string() << " (stage " << stage_ << ", step " << system_.step << ", t = " << system_.time
@@ -380,16 +420,6 @@ void Run::write_state(const std::string& stem, double label_value) {
 }
 
 int Run::execute() {
-  g_stop_signal = 0;
-  auto old_int = std::signal(SIGINT, on_stop_signal);
-  auto old_term = std::signal(SIGTERM, on_stop_signal);
-  struct Restore {
-    decltype(old_int) i, t;
-    ~Restore() {
-      std::signal(SIGINT, i);
-      std::signal(SIGTERM, t);
-    }
-  } restore{old_int, old_term};
   try {
     for (; stage_ < recipe_.protocol_objects.size(); ++stage_) {
       Protocol& p = *recipe_.protocol_objects[stage_];

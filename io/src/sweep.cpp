@@ -34,16 +34,6 @@ std::string csv_cell(const std::string& x) {
   return q + "\"";
 }
 
-std::string identity_of(const json& resolved) {
-  json j = resolved;
-  j.erase("wetdem");
-  std::uint64_t h = 1469598103934665603ULL;
-  for (unsigned char c : j.dump()) h = (h ^ c) * 1099511628211ULL;
-  char buf[20];
-  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
-  return buf;
-}
-
 /// A folder-safe rendering of a variant name.
 std::string safe(std::string s) {
   for (char& c : s)
@@ -161,7 +151,7 @@ Sweep load_sweep(const fs::path& file) {
         throw RecipeError(top.has("variants") ? "/variants" : "/grid",
                           "two variants are both named '" + v.name + "' (names are made folder-safe)");
     try {
-      v.identity = identity_of(load_recipe(s.recipe, v.overrides).resolved);
+      v.identity = recipe_identity(load_recipe(s.recipe, v.overrides).resolved);
     } catch (const RecipeError& e) {
       throw RecipeError(e.pointer(), std::string("variant '") + v.name + "': " + e.what());
     }

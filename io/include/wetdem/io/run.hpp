@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "wetdem/integrator.hpp"
+#include "wetdem/io/files.hpp"
 #include "wetdem/io/recipe.hpp"
 #include "wetdem/protocol.hpp"
 #include "wetdem/system.hpp"
@@ -98,14 +99,15 @@ class Run final : public RunContext {
   void write_checkpoint();
 
  private:
-  Run(Recipe recipe, Options opt, bool resuming);
+  struct StopSignals;
+  /// `lock` non-null: resuming the folder it holds.
+  Run(Recipe recipe, Options opt, std::unique_ptr<FolderLock> lock);
   void write_run_json();
   void load_checkpoint();
   void remove_previous_run();
-  /// Hash of the resolved recipe (without the /wetdem block): a checkpoint
-  /// belongs to exactly one recipe.
-  std::string recipe_identity() const;
 
+  std::unique_ptr<StopSignals> signals_;  // SIGINT/SIGTERM ask for a checkpoint and a stop
+  std::unique_ptr<FolderLock> lock_;      // one writer per run folder
   Recipe recipe_;
   Options opt_;
   std::filesystem::path dir_;
@@ -116,7 +118,7 @@ class Run final : public RunContext {
   std::vector<nlohmann::json> stage_state_;  // restored states, consumed when a stage starts
   std::map<std::string, std::unique_ptr<TableOutput>> tables_;
   std::map<std::string, std::uintmax_t> resumed_sizes_;
-  std::string stored_identity_;  // run.json's wetdem/identity, read on resume ("" if absent)
+  std::string folder_identity_;  // recipe_identity() of run.json as read on resume
   std::ofstream log_;
   std::chrono::steady_clock::time_point last_checkpoint_, last_progress_;
   bool progress_shown_ = false;
