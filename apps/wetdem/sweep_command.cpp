@@ -512,8 +512,7 @@ int cmd_sweep(const std::vector<std::string>& args) {
       return slurm(s, dir, o);
     }
   } catch (const std::exception& e) {
-    std::cerr << "wetdem: sweep failed: " << e.what() << "
-";
+    std::cerr << "wetdem: sweep failed: " << e.what() << "\n";
     return 1;
   }
   if (const int st = open_sweep_dir(s, dir, true, true)) return st;
@@ -521,8 +520,7 @@ int cmd_sweep(const std::vector<std::string>& args) {
   try {
     lock = std::make_unique<io::FolderLock>(dir);
   } catch (const io::FolderInUse& e) {
-    std::cerr << "wetdem: " << e.what() << "
-";
+    std::cerr << "wetdem: " << e.what() << "\n";
     return 2;
   }
   std::error_code ec;

@@ -189,7 +189,7 @@ std::size_t gather_results(const Sweep& s, const fs::path& dir, const fs::path& 
 
 std::string run_folder_identity(const fs::path& run_dir) {
   if (!fs::exists(run_dir / "run.json")) return "";
-  return identity_of(json::parse(read_file(run_dir / "run.json")));
+  return recipe_identity(json::parse(read_file(run_dir / "run.json")));
 }
 
 VariantState variant_state(const SweepVariant& v, const fs::path& dir) {
