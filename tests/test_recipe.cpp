@@ -75,6 +75,15 @@ TEST(Recipe, ValidRecipeIsResolvedWithDefaults) {
   EXPECT_EQ(again.resolved, r.resolved);
 }
 
+TEST(Recipe, IntegratorConstructorErrorsNameTheKey) {
+  json j = base();
+  j["modules"]["paths"].push_back(WETDEM_TEST_BAD_MODULE_DIR);
+  j["integrator"] = {{"name", "picky"}, {"order", 4}};
+  EXPECT_EQ(error_of(j), "/integrator/order: must be 3 or 5");
+  j["integrator"]["order"] = 5;
+  EXPECT_EQ(error_of(j), "(no error)");
+}
+
 TEST(Recipe, UnknownKeysAreRefusedEverywhere) {
   json j = base();
   j["colour"] = "red";

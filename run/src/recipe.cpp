@@ -1,6 +1,8 @@
 // Recipe reading, validation and resolution (see wetdem/run/recipe.hpp).
 #include "wetdem/run/recipe.hpp"
 
+#include "wetdem/integrator.hpp"
+
 #include <algorithm>
 #include <fstream>
 #include <set>
@@ -322,6 +324,7 @@ Recipe parse_recipe(json j, const fs::path& base_dir, const std::vector<std::str
     json& ij = section(j, "", "integrator");
     if (!ij.contains("name")) ij["name"] = "velocity_verlet";
     r.integrator = resolve_module(ij, "/integrator", "name", ModuleKind::Integrator, *r.loader, base_dir);
+    create<Integrator>(r.integrator, r.integrator.info.descriptor->create_integrator);  // its own checks, now
   }
 
   {  // time step
