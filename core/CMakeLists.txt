@@ -25,7 +25,7 @@ target_include_directories(wetdem_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/contactlaws/include>
   $<BUILD_INTERFACE:${CMAKE_BINARY_DIR}/generated>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(wetdem_core PUBLIC nlohmann_json::nlohmann_json PRIVATE OpenMP::OpenMP_CXX ${CMAKE_DL_LIBS})
+target_link_libraries(wetdem_core PRIVATE OpenMP::OpenMP_CXX ${CMAKE_DL_LIBS})
 # Module folders: the build tree's (used only by the library in the build tree)
 # and, relative to wherever the installed library lies, ../wetdem/modules.
 target_compile_definitions(wetdem_core PRIVATE

@@ -48,7 +48,7 @@ target_link_libraries(test_triaxial PRIVATE wetdem_protocol_support)
 # The recipe mutation fuzzer (fuzz/recipe_fuzz.cpp): every shipped recipe mutated, through the CLI, from a
 # fixed seed; at most 90 s, each case within a few seconds (more under the sanitizers).
 add_executable(recipe_fuzz fuzz/recipe_fuzz.cpp)
-target_link_libraries(recipe_fuzz PRIVATE wetdem_core)
+target_link_libraries(recipe_fuzz PRIVATE wetdem_core nlohmann_json::nlohmann_json)
 get_property(mods GLOBAL PROPERTY WETDEM_MODULE_TARGETS)
 add_dependencies(recipe_fuzz wetdem ${mods})
 if(WETDEM_SANITIZE OR WETDEM_TSAN)
