@@ -41,7 +41,34 @@ def runs(work, cli_run):
             shutil.copytree(cli_run, sweep / v)
             for row in rows:
                 f.write(f'"{v}",{phi0},1,' + ",".join(row[h] for h in head) + "\n")
+    hyp = r / "agitation_convention"
+    hyp.mkdir()
+    with open(hyp / "results.csv", "w") as f:
+        f.write("variant,V0_over_V_star,seed," + ",".join(head) + "\n")
+        for v0, shift in (("0.2041", 0.0), ("0.35355", 0.05)):
+            for k, sc in enumerate(SCALES, 1):
+                for row in rows:
+                    f.write(f'"V0_over_V_star={v0},seed={k}",{v0},{k},' + ",".join(
+                        repr(float(row[h]) * sc + shift) if h == "e" else row[h] for h in head) + "\n")
     return r, rows
+
+
+def test_a_hypothesis_is_fitted_per_arm(work, runs):
+    r, rows = runs
+    out = work / "figures_hyp"
+    written = plot_all(str(r), str(out))
+    assert str(out / "agitation_convention_e.png") in written
+    fits = tables.read_rows(out / "agitation_convention_fit.csv")
+    assert [(f["group"], f["sample"]) for f in fits] == [
+        (g, s) for g in ("0.2041", "0.35355") for s in ("1", "2", "3", "mean_of_3")]
+    load = [(float(x["P_star"]), float(x["e"])) for x in rows if x["branch"] == "load"]
+    p, e = np.array(load).T
+    for f in fits[:3] + fits[4:7]:
+        k = SCALES[int(f["sample"]) - 1]
+        b, a = np.polyfit(np.log10(p), e * k + (0.05 if f["group"] == "0.35355" else 0.0), 1)
+        assert float(f["slope"]) == pytest.approx(b, abs=2e-6) and float(f["intercept"]) == pytest.approx(a, abs=2e-6)
+    st = tables.read_rows(out / "agitation_convention_stats.csv")
+    assert {s["group"] for s in st} == {"0.2041", "0.35355"} and all(s["n"] == "3" for s in st)
 
 
 def test_plot_all_tables_and_figures(work, runs):

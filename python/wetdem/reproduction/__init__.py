@@ -10,6 +10,7 @@
 scripts/reproduction/run_all.sh makes in RUNS:
   reference_4000/                      one reference cycle at N = 4000
   reference_seeds{,_dt,_f02}/          5 samples at N = 1000 (sweeps)
+  agitation_convention/                the plan's hypotheses, 5 samples per arm (sweeps)
   table1_V0/ table1_Vm/ table1_phi0/ rolling/ rolling_none/ finite_size/   (sweeps)
   n300_table1_V0/ ... n300_rolling_none/, n300_rolling{,_none}_damped/      (N = 300)
 Missing folders are skipped with a note; a sweep whose folder is missing and whose
@@ -110,6 +111,12 @@ SWEEPS = [
     ("rolling_none_damped", "fig7_norr_damped", "Fig. 7, without RR, zeta-roll = 1e-2", "", ()),
     ("finite_size", "finite_size", "Finite size", "count", (tables.PAPER_FIG2,)),
 ]
+# The plan's hypotheses (docs/reproduction.md): (folder, grid column, title, {value: label})
+HYPOTHESES = [
+    ("agitation_convention", "V0_over_V_star", "Agitation convention, N = 1000, 5 samples each",
+     {"0.2041": "V0/V* = 0.2041: V0 the rms speed (aggregate's convention)",
+      "0.35355": "V0/V* = 0.35355: V0 the s.d. of one component"}),
+]
 STATS = [("table1_V0", "variant_set"), ("table1_Vm", "variant_set"), ("table1_phi0", "phi0"),
          ("rolling", "variant_set"), ("rolling_none", "variant_set"), ("finite_size", "count")]
 
@@ -144,6 +151,22 @@ def plot_all(runs, out):
         if have(f):
             _write(os.path.join(out, f"{name}_stats.csv"), tables.stats(tables.read_rows(f), group))
             written.append(os.path.join(out, f"{name}_stats.csv"))
+
+    # the hypotheses of the plan: statistics and fits per arm, one figure each
+    for name, group, title, labels in HYPOTHESES:
+        f = os.path.join(runs, name, "results.csv")
+        if not have(f):
+            continue
+        rows = tables.read_rows(f)
+        for kind, text in (("stats", tables.stats(rows, group)), ("fit", tables.group_fit(rows, group))):
+            _write(os.path.join(out, f"{name}_{kind}.csv"), text)
+            written.append(os.path.join(out, f"{name}_{kind}.csv"))
+        st = tables.parse_csv_text(tables.stats(rows, group))
+        arms = [(labels.get(v, f"{group} = {v}"), [r for r in st if r["group"] == v])
+                for v in dict.fromkeys(r["group"] for r in st)]
+        base = os.path.join(out, "reference_seeds_f02_stats.csv")
+        written += figures.hypothesis_figure(out, os.path.join(out, name), title, arms,
+                                             tables.read_rows(base) if os.path.exists(base) else None)
 
     # Figs. 2 and 3
     ref_stats = os.path.join(out, "reference_seeds_stats.csv")

@@ -194,3 +194,24 @@ def sweep_figures(curves, prefix, title, paper=()):
     _save(fig, ax, prefix + "_e.png")
     _save(fz, az, prefix + "_zczd.png")
     return [prefix + "_e.png", prefix + "_zczd.png", prefix + "_summary.csv"]
+
+
+def hypothesis_figure(out, prefix, title, groups, baseline=None):
+    """A hypothesis of docs/reproduction.md's plan: e (loading, mean +- s.d. of the samples) of each
+    arm [(label, statistics rows of that arm)], the five reference samples (statistics rows) if
+    given, and the paper's Fig. 2 line.  Returns the files written."""
+    fig, ax = _axes(title, "e")
+    ys = []
+    if baseline is not None:
+        x, y, s = _branch(baseline, "load", "e_mean", "e_std")
+        ax.fill_between(x, y - s, y + s, color="0.8", label="reference_seeds_f02 (5 samples, older binary): ± s.d.")
+        ys.append(y)
+    for k, (label, rows) in enumerate(groups):
+        x, y, s = _branch(rows, "load", "e_mean", "e_std")
+        ax.errorbar(x, y, yerr=s, fmt="o-", color=PALETTE[k], ms=4, capsize=3, lw=1.5, label=label)
+        ys.append(y)
+    paper_line(ax, tables.PAPER_FIG2)
+    _e_limits(ax, ys)
+    path = prefix + "_e.png"
+    _save(fig, ax, path)
+    return [path]

@@ -93,6 +93,19 @@ def fit(rows, pmin=FIT_RANGE[0], pmax=FIT_RANGE[1], sample=None, filter=None):
     return "\n".join(out) + "\n"
 
 
+def group_fit(rows, group, sample="seed"):
+    """fit() per value of the column `group` (in the order of first appearance), each over the
+    samples of that value: the same columns with the group value first.  CSV text."""
+    values = []
+    for r in rows:
+        if r[group] not in values:
+            values.append(r[group])
+    out = ["group," + fit([], sample=sample).splitlines()[0]]
+    for g in values:
+        out += [f"{g},{line}" for line in fit(rows, sample=sample, filter=(group, g)).splitlines()[1:]]
+    return "\n".join(out) + "\n"
+
+
 def _g10(x):
     return "%.10g" % x
 
