@@ -46,6 +46,19 @@ class Scripted final : public Protocol {
   void end(RunContext& ctx) override { events.push_back("end@" + std::to_string(ctx.system().step)); }
 };
 
+/// A host that only steps (velocity Verlet) and counts the level ends.
+struct Host final : io::StageHost {
+  test::MemoryContext& c;
+  std::unique_ptr<Integrator> vv = test::make_verlet();
+  int level_ends = 0;
+  explicit Host(test::MemoryContext& m) : c(m) {}
+  RunContext& context() override { return c; }
+  Integrator& integrator() override { return *vv; }
+  void safe_point(const Protocol&, bool level_end) override { level_ends += level_end; }
+};
+
+bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+
 }  // namespace
 
 TEST(StageLoop, ChecksOnItsScheduleAndAgainAfterACheckpointVerdict) {
@@ -71,14 +84,7 @@ TEST(StageLoop, AResumedLoopDoesNotRepeatAContinueCheck) {
   io::LoopPosition pos;
   pos.check_pending = false;
   pos.continued_at = 0;
-  struct Host final : io::StageHost {
-    test::MemoryContext& c;
-    std::unique_ptr<Integrator> vv = test::make_verlet();
-    explicit Host(test::MemoryContext& m) : c(m) {}
-    RunContext& context() override { return c; }
-    Integrator& integrator() override { return *vv; }
-    void safe_point(const Protocol&, bool) override {}
-  } host(c);
+  Host host(c);
   io::run_stage(p, host, pos);
   EXPECT_EQ(p.checks, (std::vector<std::int64_t>{2, 6, 10, 10, 13, 16, 19}));
   EXPECT_TRUE(pos.check_pending) << "reset for the next stage";
@@ -108,4 +114,49 @@ TEST(StageLoop, StepsAreTheIntegratorsBitForBit) {
   }
   EXPECT_GT(a.time, 0.0);
   EXPECT_LT(a.particles.vx[0], 0.3) << "the grains met (the test steps through a contact)";
+}
+
+// With a step budget the loop returns between two steps, after the checks of
+// the step reached, and continues from its position: the same checks, one
+// begin(), the same bits as in one go; the step that ends a budget stores the
+// pair forces, so that they are current when the caller looks.
+TEST(StageLoop, ABudgetReturnsBetweenStepsAndContinuesWithTheSameBits) {
+  System a, b, c;
+  two_grains(a);
+  two_grains(b);
+  two_grains(c);
+  test::MemoryContext ca(a, Scales{}, 1), cb(b, Scales{}, 1);
+  Scripted pa, pb;
+  ca.run(pa);
+  Host host(cb);
+  io::LoopPosition pos;
+  EXPECT_FALSE(io::run_stage(pb, host, pos, 0)) << "a budget of 0: begin and the checks of step 0, no step";
+  EXPECT_EQ(b.step, 0);
+  EXPECT_EQ(pb.checks, (std::vector<std::int64_t>{0}));
+  std::vector<std::int64_t> returned_at;
+  auto vv = test::make_verlet();  // c: every step stores the pair forces
+  c.compute_forces();
+  while (!io::run_stage(pb, host, pos, 3)) {
+    returned_at.push_back(b.step);
+    ASSERT_TRUE(pos.begun && b.forces_valid);
+    while (c.step < b.step) {
+      c.update_time_step();
+      vv->step(c);
+    }
+    EXPECT_TRUE(same_bits(b.contacts.fn[0], c.contacts.fn[0]) && same_bits(b.contacts.fx[0], c.contacts.fx[0]))
+        << "the pair forces at step " << b.step;
+  }
+  EXPECT_EQ(returned_at, (std::vector<std::int64_t>{3, 6, 9, 12, 15, 18}));
+  EXPECT_NE(c.contacts.fn[0], 0.0) << "the grains touch";
+  EXPECT_EQ(pb.checks, pa.checks);
+  EXPECT_EQ(pb.events, pa.events) << "begin() once, end() once";
+  EXPECT_EQ(host.level_ends, 1);
+  EXPECT_FALSE(pos.begun) << "reset for the next stage";
+  ASSERT_EQ(a.step, b.step);
+  EXPECT_TRUE(same_bits(a.time, b.time));
+  for (std::size_t k = 0; k < 2; ++k) {
+    EXPECT_TRUE(same_bits(a.particles.sx[k], b.particles.sx[k]));
+    EXPECT_TRUE(same_bits(a.particles.vx[k], b.particles.vx[k]));
+    EXPECT_TRUE(same_bits(a.particles.fx[k], b.particles.fx[k]));
+  }
 }

@@ -1,7 +1,9 @@
 // The stage loop (see wetdem/run/stage_loop.hpp).
 #include "wetdem/run/stage_loop.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "wetdem/format.hpp"
 #include "wetdem/system.hpp"
@@ -29,10 +31,16 @@ bool at_check(const Protocol& p, std::int64_t step) {
 
 }  // namespace
 
-void run_stage(Protocol& p, StageHost& host, LoopPosition& pos) {
+bool run_stage(Protocol& p, StageHost& host, LoopPosition& pos, std::int64_t max_steps) {
   RunContext& ctx = host.context();
   System& s = ctx.system();
-  p.begin(ctx);
+  const std::int64_t stop_at = max_steps >= std::numeric_limits<std::int64_t>::max() - s.step
+                                   ? std::numeric_limits<std::int64_t>::max()
+                                   : s.step + std::max<std::int64_t>(max_steps, 0);
+  if (!pos.begun) {
+    p.begin(ctx);
+    pos.begun = true;
+  }
   for (;;) {
     if (p.done(s)) break;
     if (pos.check_pending || (s.step != pos.continued_at && at_check(p, s.step))) {
@@ -47,11 +55,13 @@ void run_stage(Protocol& p, StageHost& host, LoopPosition& pos) {
       pos.continued_at = s.step;
       host.safe_point(p, false);
     }
+    if (s.step >= stop_at) return false;  // the budget is spent: the caller looks at this state
     if (!s.forces_valid) s.compute_forces();
-    advance(s, host.integrator(), at_check(p, s.step + 1));
+    advance(s, host.integrator(), s.step + 1 == stop_at || at_check(p, s.step + 1));
   }
   p.end(ctx);
   pos = LoopPosition{};
+  return true;
 }
 
 std::string progress_text(const StageProgress& p, double rate, double stage_seconds) {

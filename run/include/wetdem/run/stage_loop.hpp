@@ -4,9 +4,12 @@
 // system in between: the time-step policy, then the integrator; the step
 // leading into a check stores the pair forces (System::store_pair_forces),
 // the others need not.  The host (io::Run, or a test's in-memory context)
-// writes checkpoints, shows the progress line and stops on request.
+// writes checkpoints, shows the progress line and stops on request.  With a
+// step budget the loop returns between two steps and continues later from
+// its LoopPosition with the same bits (Python's run.step(n)).
 #pragma once
 #include <cstdint>
+#include <limits>
 #include <string>
 
 #include "wetdem/integrator.hpp"
@@ -18,6 +21,7 @@ namespace wetdem::io {
 struct LoopPosition {
   bool check_pending = true;       ///< check at once: the stage begins, or a Checkpoint verdict was given
   std::int64_t continued_at = -1;  ///< step of the last check that said Continue (not repeated on resume)
+  bool begun = false;              ///< begin() called, in this process (not checkpointed: a resume begins again)
 };
 
 /// What the loop needs of its driver.
@@ -32,8 +36,12 @@ class StageHost {
   virtual void safe_point(const Protocol& p, bool level_end) = 0;
 };
 
-/// Runs (or continues, from `pos`) stage `p` until it is done.
-void run_stage(Protocol& p, StageHost& host, LoopPosition& pos);
+/// Runs (or continues, from `pos`) stage `p` until it is done, or until it
+/// has made `max_steps` more steps: then it returns when the next thing to do
+/// is a step (the checks of the step reached are made), with `pos` ready to
+/// continue.  True when the stage is done (end() called, `pos` reset).
+bool run_stage(Protocol& p, StageHost& host, LoopPosition& pos,
+               std::int64_t max_steps = std::numeric_limits<std::int64_t>::max());
 
 /// "<status> | 1234 steps/s | ETA 4 min 05 s" (the ETA from steps_left at
 /// this rate, else from the fraction done in `stage_seconds`).
