@@ -4,9 +4,11 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
 #include <functional>
+#include <limits>
 #include <set>
 
 #include <atomic>
@@ -479,40 +481,69 @@ void Run::draw_plots() {
   for (const auto& [table, files] : drawn) log("plots: " + files + " from " + table);
 }
 
-int Run::execute() {
+void Run::start_stage(Protocol& p) {
+  if (stage_state_[stage_]) {
+    try {
+      p.load_state(*stage_state_[stage_]);
+    } catch (const StateError& e) {
+      throw CheckpointError("checkpoint " + (dir_ / kCheckpoint).string() + ": stage " + std::to_string(stage_) + " (" +
+                            recipe_.protocols[stage_].name + "): " + e.what());
+    }
+    stage_state_[stage_].reset();
+  }
+  open_tables(p);
+  log("stage " + std::to_string(stage_) + ": " + recipe_.protocols[stage_].name);
+  stage_wall_start_ = std::chrono::steady_clock::now();
+  stage_first_step_ = system_.step;
+}
+
+int Run::advance(std::int64_t stop_at, bool one_stage) {
   try {
-    for (; stage_ < recipe_.protocol_objects.size(); ++stage_) {
+    while (!done()) {
       Protocol& p = *recipe_.protocol_objects[stage_];
-      if (stage_state_[stage_]) {
-        try {
-          p.load_state(*stage_state_[stage_]);
-        } catch (const StateError& e) {
-          throw CheckpointError("checkpoint " + (dir_ / kCheckpoint).string() + ": stage " + std::to_string(stage_) +
-                                " (" + recipe_.protocols[stage_].name + "): " + e.what());
+      if (!loop_.begun) start_stage(p);
+      if (!run_stage(p, *this, loop_, stop_at - system_.step)) {  // the budget is spent, between two steps
+        if (stop_requested()) {
+          write_checkpoint();
+          throw StopRequested{};
         }
-        stage_state_[stage_].reset();
+        return 0;
       }
-      open_tables(p);
-      log("stage " + std::to_string(stage_) + ": " + recipe_.protocols[stage_].name);
-      stage_wall_start_ = std::chrono::steady_clock::now();
-      stage_first_step_ = system_.step;
-      run_stage(p, *this, loop_);
-      if (stage_ + 1 < recipe_.protocol_objects.size()) {
-        ++stage_;
+      ++stage_;
+      if (!done()) {
         write_checkpoint();  // the next stage starts from a checkpoint
-        --stage_;
         if (stop_requested()) throw StopRequested{};
       }
+      if (one_stage) break;
     }
   } catch (const StopRequested&) {
     log("stopped on request at step " + std::to_string(system_.step) + "; continue with: wetdem run --resume " +
         dir_.string());
     return 3;
   }
-  write_checkpoint();
-  if (recipe_.output.plots) draw_plots();
-  log("finished: " + std::to_string(system_.step) + " steps, t = " + fmt(system_.time) + " s");
+  if (done() && !finished_) {
+    finished_ = true;
+    write_checkpoint();
+    if (recipe_.output.plots) draw_plots();
+    log("finished: " + std::to_string(system_.step) + " steps, t = " + fmt(system_.time) + " s");
+  }
   return 0;
 }
+
+int Run::execute() { return advance(std::numeric_limits<std::int64_t>::max(), false); }
+
+int Run::step(std::int64_t n) {
+  const std::int64_t max = std::numeric_limits<std::int64_t>::max();
+  return advance(n >= max - system_.step ? max : system_.step + std::max<std::int64_t>(n, 0), false);
+}
+
+int Run::stage() { return advance(std::numeric_limits<std::int64_t>::max(), true); }
+
+std::optional<StageProgress> Run::progress() const {
+  if (done() || !loop_.begun) return std::nullopt;
+  return recipe_.protocol_objects[stage_]->progress(system_);
+}
+
+void Run::clear_stop_request() { g_stop_signal = 0; }
 
 }  // namespace wetdem::io

@@ -91,6 +91,20 @@ class Run final : public RunContext, private StageHost {
   /// Runs the remaining stages.  Returns 0 when finished, 3 when stopped on
   /// request after a checkpoint.  Throws SimulationError on failure.
   int execute();
+  /// Embedding (Python's run.step(n)): `n` more steps, through the stages,
+  /// fewer only at the end of the run; returns when the next thing to do is a
+  /// step (the checks of the step reached made).  0, or 3 as execute().
+  int step(std::int64_t n);
+  /// Embedding: to the end of the current stage; the next call starts the next.
+  int stage();
+  /// Every stage has ended.
+  bool done() const { return stage_ >= recipe_.protocol_objects.size(); }
+  /// The current stage (the number of stages when done).
+  std::size_t stage_index() const { return stage_; }
+  /// Its progress line's contents; empty when it has not begun.
+  std::optional<StageProgress> progress() const;
+  /// Forgets a stop request once answered (status 3), so the run can go on.
+  void clear_stop_request();
 
   // RunContext
   System& system() override { return system_; }
@@ -116,6 +130,10 @@ class Run final : public RunContext, private StageHost {
   Integrator& integrator() override { return *integrator_; }
   void safe_point(const Protocol& p, bool level_end) override;
 
+  /// Runs until `stop_at` (a step) is reached or, with one_stage, the
+  /// current stage ends, or the run ends.
+  int advance(std::int64_t stop_at, bool one_stage);
+  void start_stage(Protocol& p);
   void open_tables(const Protocol& p);
   void draw_plots();
   void show_progress(const std::string& line);
@@ -144,6 +162,7 @@ class Run final : public RunContext, private StageHost {
   std::ofstream log_;
   std::chrono::steady_clock::time_point last_checkpoint_, last_progress_;
   bool progress_shown_ = false;
+  bool finished_ = false;  // the end of the run handled (final checkpoint, plots), in this process
 };
 
 }  // namespace wetdem::io
