@@ -13,6 +13,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -108,7 +109,10 @@ struct PyRun {
   std::unique_ptr<io::Run> run;
   py::object callback;  // callable(table, row) or None
   long epoch = 0;       // bumped whenever C++ may change the system
-  bool running = false;
+  bool running = false;  // the system moves (false in a callback)
+  bool active = false;   // inside run(), stage() or step() (a callback included)
+  bool moved = false;    // a call returned normally since the run was built
+  bool clean = true;     // the last call returned normally: the run stands between two steps
   Handlers python, wetdem;
 
   io::Run::Options options(int threads, bool overwrite) {
@@ -154,42 +158,67 @@ struct PyRun {
     wetdem.save();
     python.install();
   }
-  bool execute() {
-    if (running) raise(g_error, "the run is already running");
-    get();
+  /// One call into the run (run, stage, step), with the GIL released and
+  /// wetdem's signal handlers in place; a stop on request (status 3) becomes
+  /// KeyboardInterrupt, after which the run may go on.
+  template <class F>
+  void drive(F f) {
+    if (active) raise(g_error, "the run is already running (a callback cannot drive it)");
+    io::Run& r = get();
+    active = running = true;
+    clean = false;
     ++epoch;
-    running = true;
     int status = 0;
     wetdem.install();
     try {
       py::gil_scoped_release nogil;
-      status = get().execute();
+      status = f(r);
     } catch (...) {
       python.install();
-      running = false;
+      active = running = false;
       ++epoch;
       throw;
     }
     python.install();
-    running = false;
+    active = running = false;
+    clean = moved = true;  // between two steps (a stop is at a safe point too)
     ++epoch;
     if (status == 3) {
+      r.clear_stop_request();
       PyErr_SetString(PyExc_KeyboardInterrupt,
                       ("wetdem: stopped on request after a checkpoint; continue with wetdem.Run.resume('" +
-                       get().output_dir().string() + "')")
+                       r.output_dir().string() + "')")
                           .c_str());
       throw py::error_already_set();
     }
-    return status == 0;
+  }
+  bool execute() {
+    drive([](io::Run& r) { return r.execute(); });
+    return get().done();
+  }
+  bool stage() {
+    drive([](io::Run& r) { return r.stage(); });
+    return get().done();
+  }
+  long long step(long long n) {
+    if (n < 1) throw py::value_error("run.step(n): n must be >= 1, got " + std::to_string(n));
+    const std::int64_t before = system().step;
+    drive([n](io::Run& r) { return r.step(n); });
+    return static_cast<long long>(system().step - before);
   }
   io::Run& get() const {
     if (!run) raise(g_error, "this run is closed");
     return *run;
   }
   const System& system() const { return get().system(); }
-  /// Ends the run's hold on its folder (the lock) and its memory.
+  /// Ends the run's hold on its folder (the lock) and its memory; a run
+  /// stepped to a point between two steps is checkpointed there first.
   void close() {
-    if (running) raise(g_error, "the run is running");
+    if (active) raise(g_error, "the run is running");
+    if (run && moved && clean && !run->done()) {
+      py::gil_scoped_release nogil;
+      run->write_checkpoint();
+    }
     ++epoch;
     run.reset();
   }
@@ -224,7 +253,7 @@ struct ContactsView : View {};
 template <class V>
 V make_view(py::object run, const char* what) {
   PyRun& r = run.cast<PyRun&>();
-  if (r.running) raise(g_error, "the run is running: views are taken in a callback or after run()");
+  if (r.running) raise(g_error, "the run is running: views are taken in a callback or between calls (run(), stage(), step())");
   V v;
   v.owner = &r;
   v.keep = run;
@@ -549,16 +578,54 @@ PYBIND11_MODULE(_wetdem, m) {
       .def("run", &PyRun::execute,
            "Runs the remaining stages; True when finished.  Ctrl-C (or SIGTERM) writes a checkpoint and raises "
            "KeyboardInterrupt.")
+      .def("stage", &PyRun::stage,
+           "Runs to the end of the current stage (the next call starts the next stage); True when the run is "
+           "finished.")
+      .def("step", &PyRun::step, py::arg("n") = 1,
+           "Advances n time steps, through the stages, fewer only at the end of the run, and returns the number "
+           "made; the checks of the step reached are made.  The same bits as run().")
       .def("close", &PyRun::close,
-           "Releases the run folder (its lock) and the run's memory; views and the run are unusable after.")
+           "Releases the run folder (its lock) and the run's memory; views and the run are unusable after.  A run "
+           "stepped and not finished is checkpointed first (resume continues from there).")
       .def("__enter__", [](py::object self) { return self; })
       .def("__exit__", [](PyRun& r, py::args) { r.close(); })
       .def_property(
           "callback", [](const PyRun& r) { return r.callback; }, [](PyRun& r, py::object f) { r.callback = f; })
       .def("grains", [](py::object self) { return make_view<GrainsView>(self, "grains"); })
       .def("contacts", [](py::object self) { return make_view<ContactsView>(self, "contacts"); })
-      .def_property_readonly("step", [](const PyRun& r) { return r.system().step; })
-      .def_property_readonly("time", [](const PyRun& r) { return r.system().time; })
+      .def_property_readonly("steps", [](const PyRun& r) { return r.system().step; }, "time steps made (the step count)")
+      .def_property_readonly("time", [](const PyRun& r) { return r.system().time; }, "simulated time (s)")
+      .def_property_readonly("done", [](const PyRun& r) { return r.get().done(); }, "every stage has ended")
+      .def_property_readonly("stage_index", [](const PyRun& r) { return r.get().stage_index(); },
+                             "the current stage, an index into stages (len(stages) when done)")
+      .def_property_readonly(
+          "protocol",
+          [](const PyRun& r) -> py::object {
+            const io::Run& x = r.get();
+            if (x.done()) return py::none();
+            return py::str(x.recipe().protocols.at(x.stage_index()).name);
+          },
+          "the protocol of the current stage (None when done)")
+      .def_property_readonly(
+          "stages",
+          [](const PyRun& r) {
+            std::vector<std::string> names;
+            for (const auto& u : r.get().recipe().protocols) names.push_back(u.name);
+            return names;
+          },
+          "the protocol of every stage")
+      .def_property_readonly(
+          "progress",
+          [](const PyRun& r) -> py::object {
+            const std::optional<StageProgress> p = r.get().progress();
+            if (!p) return py::none();
+            py::dict d;
+            d["status"] = p->status;
+            d["steps_left"] = p->steps_left;
+            d["fraction"] = p->fraction;
+            return d;
+          },
+          "the current stage's progress (status, steps_left, fraction; NaN: unknown), None before it begins")
       .def_property_readonly("L", [](const PyRun& r) { return r.system().cell.L; }, "cell edges (m)")
       .def_property_readonly("dir", [](const PyRun& r) { return r.get().output_dir().string(); })
       .def_property_readonly("resolved", [](const PyRun& r) { return from_json(r.get().recipe().resolved); })
@@ -573,6 +640,19 @@ PYBIND11_MODULE(_wetdem, m) {
         return d;
       });
 
+  m.def(
+      "_checkpoint_sections",
+      [](const std::string& path) {
+        const io::CheckpointReader r(path);  // checksums verified
+        py::dict out;
+        for (const std::string& name : r.names()) {
+          std::vector<char> b;
+          r.get(name, b);
+          out[py::str(name)] = py::bytes(b.data(), b.size());
+        }
+        return out;
+      },
+      py::arg("path"), "The sections of a checkpoint file by name, as bytes (for tests).");
   m.def("modules", &list_modules, py::arg("paths") = std::vector<std::string>{},
         "Every module found (kind, name, version, file, parameters), as `wetdem modules`.");
 }

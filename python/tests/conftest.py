@@ -20,6 +20,16 @@ SMALL = ["/particles/count=60", "/protocol/0/phi0=0.45", "/protocol/1/V0_over_V_
 QUICK = ROOT / "recipes" / "quick.json"
 
 
+def small_recipe():
+    """SMALL as a wetdem.Recipe."""
+    import wetdem
+    r = wetdem.Recipe.load(str(QUICK))
+    for s in SMALL:
+        p, v = s.split("=", 1)
+        r.set(p, float(v) if v[0].isdigit() else v == "true")
+    return r
+
+
 def cli(*args, check=True):
     r = subprocess.run([str(CLI), *map(str, args)], capture_output=True, text=True, env=_env())
     if check and r.returncode != 0:

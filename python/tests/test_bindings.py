@@ -9,15 +9,7 @@ import numpy as np
 import pytest
 
 import wetdem
-from conftest import QUICK, SMALL, cli, physics_lines
-
-
-def small_recipe():
-    r = wetdem.Recipe.load(str(QUICK))
-    for s in SMALL:
-        p, v = s.split("=", 1)
-        r.set(p, float(v) if v[0].isdigit() else v == "true")
-    return r
+from conftest import QUICK, cli, physics_lines, small_recipe
 
 
 @pytest.mark.parametrize("pointer,value", [("/contact_laws/1/mu", -0.3), ("/particles/colour", 1),
@@ -143,7 +135,7 @@ def py_run(work):
         wetdem.Run.resume(str(out))  # one writer per folder, in this process too
     run.close()
     with pytest.raises(wetdem.Error, match="closed"):
-        run.step
+        run.steps
     run = wetdem.Run.resume(str(out), threads=1)
     run.callback = callback_for(run)
     assert run.run() is True
@@ -199,7 +191,7 @@ def test_views_go_stale_with_a_clear_error(py_run):
     with pytest.raises(wetdem.StaleViewError):
         len(old)
     g = seen["run"].grains()  # after run(): valid until the run continues
-    assert len(g) == 60 and g.step == seen["run"].step
+    assert len(g) == 60 and g.step == seen["run"].steps
 
 
 def test_progress_and_log_through_logging(work, caplog):
@@ -225,4 +217,4 @@ def test_an_exception_in_the_callback_stops_the_run_and_keeps_the_folder(work):
     run.close()
     with wetdem.Run.resume(str(out)) as again:  # from the checkpoint before the aggregation
         resolved = {k: v for k, v in again.resolved.items() if k != "wetdem"}
-        assert again.step == 0 and resolved == small_recipe().resolved
+        assert again.steps == 0 and resolved == small_recipe().resolved

@@ -66,6 +66,12 @@ class CheckpointReader {
   /// the checksums (for the fuzzer, to reach what lies behind them).
   static CheckpointReader from_bytes(std::string data, const std::string& name, bool verify = true);
   bool has(const std::string& name) const { return sections_.count(name) > 0; }
+  /// The sections' names, sorted.
+  std::vector<std::string> names() const {
+    std::vector<std::string> out;
+    for (const auto& s : sections_) out.push_back(s.first);
+    return out;
+  }
   /// 1: an older checkpoint without checksums.
   std::uint32_t format() const { return format_; }
   template <class T>
