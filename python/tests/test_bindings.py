@@ -110,7 +110,7 @@ def py_run(work):
         x = g.positions()
         assert np.all((x >= 0) & (x < np.array(L)))
         assert np.allclose(x[:, 0], np.mod(g.sx, 1.0) * L[0], rtol=0, atol=1e-12 * L[0])
-        seen["checks"].append((row["branch"], row["level"], run.step, x, g.id.copy()))
+        seen["checks"].append((row["branch"], row["level"], run.steps, x, g.id.copy()))
         return g
 
     def callback_for(run):
