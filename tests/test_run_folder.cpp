@@ -1,7 +1,8 @@
 // What a run folder guarantees (docs/run-folders.md): a damaged run.json or
 // checkpoint is refused naming the file and the section (exit 2), an edited
 // run.json is refused, one writer per folder, a stop request while a resume
-// reads its checkpoint is kept, and a killed sweep's runs die with it, so a
+// reads its checkpoint is kept, a stop between the checks of a run stepped
+// by a budget checkpoints there, and a killed sweep's runs die with it, so a
 // rerun does not write rows twice.
 #include <gtest/gtest.h>
 
@@ -18,6 +19,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli.hpp"
+#include "wetdem/io/checkpoint.hpp"
 #include "wetdem/run/recipe.hpp"
 #include "wetdem/run/run.hpp"
 
@@ -213,6 +215,62 @@ TEST(RunFolder, AStopRequestWhileAResumeReadsItsCheckpointIsKept) {
   std::raise(SIGTERM);  // as if it arrived while the checkpoint was read
   EXPECT_EQ(run->execute(), 3);
   EXPECT_HAS(test::read_text(d / "out/log.txt"), "stopped on request");
+}
+
+// A stop request between two checks of a run driven by a step budget
+// (Python's run.step(n)) stops it where the budget ends, with a checkpoint
+// there; resumed, it goes on with the bits of a run that never stopped.
+TEST(RunFolder, AStopBetweenTheChecksOfASteppedRunCheckpointsWhereItStands) {
+  const fs::path d = test::fresh_dir("folder_step_stop");
+  test::write_lattice_grains(d);
+  nlohmann::json j = nlohmann::json::parse(
+      test::lattice_recipe(R"({"protocol": "compress", "P_star_min": 0.01, "P_star_max": 0.1, "check_every": 1000})"));
+  j["scales"] = {{"F0", 1.0}};
+  test::write_text(d / "recipe.json", j.dump());
+  io::Run::Options o;
+  o.quiet = true;
+  o.out = d / "ref";
+  io::Run ref(io::load_recipe(d / "recipe.json", {}), o);
+  ASSERT_EQ(ref.step(1700), 0);
+  ASSERT_FALSE(ref.done());
+  o.out = d / "cut";
+  {
+    io::Run cut(io::load_recipe(d / "recipe.json", {}), o);
+    ASSERT_EQ(cut.step(700), 0);
+    std::raise(SIGTERM);  // arrives while the run stands between two steps
+    EXPECT_EQ(cut.step(5), 3);
+    EXPECT_EQ(cut.system().step, 705) << "stopped where the budget ended (checks at 0, 1000, ...)";
+  }
+  std::unique_ptr<io::Run> res = io::Run::resume(d / "cut", o);
+  ASSERT_EQ(res->system().step, 705);
+  ASSERT_EQ(res->step(1700 - 705), 0);
+  ref.write_checkpoint();
+  res->write_checkpoint();
+  const io::CheckpointReader a(d / "ref/checkpoint.bin"), b(d / "cut/checkpoint.bin");
+  ASSERT_EQ(a.names(), b.names());
+  for (const std::string& name : a.names()) {
+    std::vector<char> x, y;
+    a.get(name, x);
+    b.get(name, y);
+    if (name != "meta") {
+      EXPECT_TRUE(x == y) << name;
+    }
+  }
+  // the stages' states but for compress's wall-clock seconds of the level
+  auto physics = [](nlohmann::json meta) {
+    for (auto& rec : meta.at("stage_state")) {
+      if (!rec.is_array()) continue;
+      nlohmann::json kept = nlohmann::json::array();
+      for (const auto& e : rec)
+        if (e.at(0) != "level_wall") kept.push_back(e);
+      rec = kept;
+    }
+    return meta;
+  };
+  const nlohmann::json ma = physics(a.get_json("meta")), mb = physics(b.get_json("meta"));
+  EXPECT_EQ(ma.at("stage_state").at(0).size(), 7u);
+  for (const char* k : {"loop", "stage", "stage_state", "integrator"}) EXPECT_EQ(ma.at(k), mb.at(k)) << k;
+  EXPECT_HAS(test::read_text(d / "cut/log.txt"), "stopped on request at step 705");
 }
 
 // The issue's scenario at a small scale: `wetdem sweep -j 2 &`, kill -9 the
