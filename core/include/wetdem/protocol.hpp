@@ -19,8 +19,9 @@
 // table rows and state files, change the cell control.  Between checks the
 // driver steps without calling the stage.  A checkpoint may follow any check
 // that said Continue (when due, or on a stop request) and always follows one
-// that said Checkpoint (e.g. the end of a level); a resumed run continues at
-// that point, without repeating a Continue check.  A stage must therefore be
+// that said Checkpoint (e.g. the end of a level), and one may come between two
+// checks (a run stepped from Python); a resumed run continues at that point,
+// without repeating a Continue check.  A stage must therefore be
 // resumable: its progress lives in members that save_state()/load_state()
 // round-trip, and begin() re-derives everything else.
 //
