@@ -31,6 +31,16 @@
 // (iv) counts the grains of the backbone only, the rattlers being those of z*
 // (Agnolin & Roux 2007); auto takes it when no law of the composition is
 // cohesive, and all grains (the paper's criterion) when one is.
+//
+// Two options on how a level is reached and left (absent: the paper's jump
+// and end at the criteria).  `ramp_steps` = R: the target P goes linearly
+// from the previous level's (before the first, from the measured stress of
+// the state the stage starts from) to this level's over the
+// level's first R steps, set at every step; the criteria are looked at from
+// then on.  `hold_factor` = f: a level whose criteria are met after n steps
+// goes on to (1 + f) n steps (rounded up to a check) before its row is
+// written, so that e, z, ... are those at the end of the hold, and curve.csv
+// ends with steps_met = n and e_met, the void ratio when they were met.
 #include <cmath>
 #include <cstdio>
 #include <sstream>
@@ -62,6 +72,11 @@ const ParamSpec kParams[] = {
                  "grains whose kinetic energy counts in (iv); auto: non_rattlers without a cohesive law, else all"),
     int_param("min_contacts", 0, 0, 12,
               "a grain with fewer contacts in the backbone is a rattler (0: 2 with a friction law, 4 without)"),
+    optional_int_param("ramp_steps", 0, 1e9,
+                       "steps of a linear ramp of P from the previous level's (first level: from the measured stress); absent, 0: a jump"),
+    optional_real_param("hold_factor", "1", 0.0, 1e4,
+                        "a level goes on for f times the steps it needed after its criteria are met (creep); "
+                        "curve.csv then ends with steps_met, e_met; absent, 0: none"),
     bool_param("state_files", true, "write a state file (VTK/OVITO) at every equilibrated level"),
     text_param("output", "curve.csv", "table of the equilibrated levels"),
     text_param("forces", "forces.csv", "distribution of the contact forces per level (empty: none)"),
@@ -82,6 +97,8 @@ class Compress final : public Protocol {
         tol_(EquilibriumTolerances::from(p)),
         kinetic_grains_(p.text("kinetic_grains")),
         min_contacts_(static_cast<int>(p.integer("min_contacts"))),
+        ramp_steps_(std::isnan(p.real("ramp_steps")) ? 0 : static_cast<long long>(p.real("ramp_steps"))),
+        hold_factor_(std::isnan(p.real("hold_factor")) ? 0.0 : p.real("hold_factor")),
         state_files_(p.flag("state_files")),
         output_(p.text("output")),
         forces_(p.text("forces")) {
@@ -99,6 +116,7 @@ class Compress final : public Protocol {
                                        "kappa", "steps", "time", "wall_s", "sigma_xx", "sigma_yy", "sigma_zz", "L1",
                                        "L2", "L3", "dt", "z_star", "rattlers_star"};
     for (std::string& c : fabric_header()) header.push_back(std::move(c));
+    if (hold_factor_ > 0) header.insert(header.end(), {"steps_met", "e_met"});
     std::vector<TableSpec> t = {{output_, header}};
     if (!forces_.empty()) t.push_back({forces_, force_histogram_header({"branch", "level", "P_star"})});
     return t;
@@ -136,14 +154,17 @@ class Compress final : public Protocol {
     if (level_started_) resume_level(s, sc);  // mid-level: the same targets
   }
   bool done(const System& /*s*/) const override { return done_ >= total(); }
-  long long check_every() const override { return check_every_; }
+  long long check_every() const override { return ramping_ ? 1 : check_every_; }
   long long check_origin() const override { return level_start_step_; }
 
   Verdict check(RunContext& ctx) override {
     System& s = ctx.system();
     const Scales& sc = ctx.scales();
     if (!level_started_) start_level(s, sc);
-    const EquilibriumResiduals r = skip_rattlers_ ? residuals_without_rattlers(s, sc, min_contacts_used_) : residuals(s, sc);
+    if (in_ramp_or_hold(s, sc)) return Verdict::Continue;
+    const EquilibriumResiduals r = met_at_ >= 0 ? EquilibriumResiduals{}  // the hold is over
+                                   : skip_rattlers_ ? residuals_without_rattlers(s, sc, min_contacts_used_)
+                                                    : residuals(s, sc);
     level_wall_ = wall0_ + pace_.seconds();
     if (!r.met(tol_)) {
       residuals_text_ = r.text(tol_);
@@ -156,6 +177,7 @@ class Compress final : public Protocol {
       }
       return Verdict::Continue;
     }
+    if (start_hold(s)) return Verdict::Continue;
     write_row(ctx.table(output_), s, sc, find_backbone(s, min_contacts_used_));
     if (!forces_.empty())
       write_force_histogram(ctx.table(forces_), {loading() ? "load" : "unload", num(rung()), num(Pstar())},
@@ -195,6 +217,9 @@ class Compress final : public Protocol {
     r.set_real("stage_start_time", stage_start_time_);
     r.set_integer("steps_total", steps_total_);
     r.set_integers("level_steps", std::vector<std::int64_t>(level_steps_.begin(), level_steps_.end()));
+    r.set_integer("met_at", met_at_);
+    r.set_real("e_met", e_met_);
+    r.set_real("P_start", P_start_);
     return r;
   }
   void load_state(const StateRecord& r) override {
@@ -207,6 +232,9 @@ class Compress final : public Protocol {
     steps_total_ = r.integer("steps_total");
     const auto& l = r.integers("level_steps");
     level_steps_.assign(l.begin(), l.end());
+    met_at_ = r.has("met_at") ? r.integer("met_at") : -1;  // (not in older checkpoints)
+    e_met_ = r.has("e_met") ? r.real("e_met") : 0.0;
+    P_start_ = r.has("P_start") ? r.real("P_start") : 0.0;
   }
 
  private:
@@ -215,19 +243,61 @@ class Compress final : public Protocol {
   /// Index of the current level on the P* ladder.
   int rung() const { return loading() ? done_ : 2 * n_load_ - 2 - done_; }
   double Pstar() const { return pmin_ * std::pow(factor_, rung()); }
+  /// P* of the level before the current one.
+  double previous_Pstar() const { return pmin_ * std::pow(factor_, done_ <= n_load_ ? done_ - 1 : 2 * n_load_ - 1 - done_); }
 
   void start_level(System& s, const Scales& sc) {
     impose(s, sc, sc.P_from_star(Pstar()));
     level_start_step_ = s.step;
     level_wall_ = 0.0;
     level_started_ = true;
+    met_at_ = -1;
+    if (done_ == 0 && ramp_steps_ > 0) {
+      const Sym3 sig = s.stress();
+      P_start_ = path_ == "isotropic" ? pressure(sig) : sig[axis_];
+    }
     wall0_ = level_wall_;
     pace_ = Pace();
   }
   void resume_level(System& s, const Scales& sc) {
-    impose(s, sc, sc.P_from_star(Pstar()));
+    const long n = s.step - level_start_step_;
+    impose(s, sc, n < ramp_steps_ ? ramp_P(sc, n + 1) : sc.P_from_star(Pstar()));
+    ramping_ = n + 1 < ramp_steps_;
     wall0_ = level_wall_;
     pace_ = Pace();
+  }
+
+  /// The target P after k steps of the level's ramp (from the previous
+  /// level's P, or the stage's measured one; this level's from k = ramp_steps).
+  double ramp_P(const Scales& sc, long k) const {
+    const double P1 = sc.P_from_star(Pstar());
+    if (k >= ramp_steps_) return P1;
+    const double P0 = done_ == 0 ? P_start_ : sc.P_from_star(previous_Pstar());
+    return P0 + (P1 - P0) * (static_cast<double>(k) / static_cast<double>(ramp_steps_));
+  }
+  long long hold_end() const { return met_at_ + static_cast<long long>(std::ceil(hold_factor_ * met_at_)); }
+  /// A check on the ramp (sets the target P of the next step) or in the hold
+  /// (nothing to look at): true then, and the level goes on.
+  bool in_ramp_or_hold(System& s, const Scales& sc) {
+    const long n = s.step - level_start_step_;
+    if (n < ramp_steps_) {
+      impose(s, sc, ramp_P(sc, n + 1));
+      ramping_ = n + 1 < ramp_steps_;
+      residuals_text_ = "ramp " + num(n + 1) + "/" + num(ramp_steps_);
+      return true;
+    }
+    if (met_at_ < 0 || n >= hold_end()) return false;
+    residuals_text_ = hold_text(n);
+    return true;
+  }
+  std::string hold_text(long n) const { return "hold " + num(n) + "/" + num(hold_end()) + " steps, e_met " + num(e_met_); }
+  /// The criteria are met: with a hold, it begins (true: the level goes on).
+  bool start_hold(const System& s) {
+    if (!(hold_factor_ > 0) || met_at_ >= 0) return false;
+    met_at_ = s.step - level_start_step_;
+    e_met_ = 1.0 / s.solid_fraction() - 1.0;
+    residuals_text_ = hold_text(met_at_);
+    return met_at_ < hold_end();
   }
 
   void impose(System& s, const Scales& sc, double P) const {
@@ -275,6 +345,7 @@ class Compress final : public Protocol {
         num(level_wall_), num(sig[0]), num(sig[1]), num(sig[2]), num(s.cell.L[0]), num(s.cell.L[1]),
         num(s.cell.L[2]), num(s.dt), num(b.z_star()), num(b.rattler_fraction())};
     for (std::string& x : fabric_cells(measure_fabric(s))) row.push_back(std::move(x));
+    if (hold_factor_ > 0) row.insert(row.end(), {num(met_at_), num(e_met_)});
     t.write_row(row);
   }
 
@@ -287,6 +358,8 @@ class Compress final : public Protocol {
   EquilibriumTolerances tol_;
   std::string kinetic_grains_;
   int min_contacts_;
+  long long ramp_steps_;
+  double hold_factor_;
   bool state_files_;
   std::string output_, forces_;
   int n_load_ = 0;
@@ -299,9 +372,13 @@ class Compress final : public Protocol {
   double stage_start_time_ = 0.0;
   long steps_total_ = 0;
   std::vector<long> level_steps_;  // steps of each equilibrated level, for the ETA
+  long long met_at_ = -1;          // hold: the level's steps when its criteria were met (-1: not yet)
+  double e_met_ = 0.0;             // hold: e then
+  double P_start_ = 0.0;           // ramp: the measured pressure when the first level began
   // derived in begin()
   int min_contacts_used_ = 0;
   bool skip_rattlers_ = false;
+  bool ramping_ = false;  // the next step is on the level's ramp: check every step
   Pace pace_;         // of the level, in this process
   double wall0_ = 0;  // level_wall_ when pace_ started
   std::string residuals_text_;  // of the last check, for the progress line
