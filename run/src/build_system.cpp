@@ -4,6 +4,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "wetdem/io/checkpoint.hpp"
 #include "wetdem/io/csv.hpp"
 #include "wetdem/run/run.hpp"
 #include "wetdem/random.hpp"
@@ -65,12 +66,28 @@ double draw_diameter(const DiameterSpec& d, Rng& rng) {
   throw RecipeError("/particles/diameter", "the lognormal distribution has (almost) no weight in [min, max]");
 }
 
+/// /particles/from: the source's final state, then this recipe's cell settings.
+void load_source_state(const Recipe& r, System& s) {
+  const SourceRun& src = *r.particles.from;
+  try {
+    load_system(*src.checkpoint, s);
+  } catch (const CheckpointError& e) {
+    throw RecipeError("/particles/from", e.what());
+  }
+  const nlohmann::json& cell = src.recipe.value("cell", nlohmann::json::object());
+  if (r.cell.mass_factor != cell.value("mass_factor", 1.0)) s.cell.mass = r.cell.mass_factor * s.total_mass();
+  s.cell.viscosity = r.cell.viscosity;
+  s.cell.max_strain_rate = r.cell.max_strain_rate;
+}
+
 }  // namespace
 
 void build_system(const Recipe& r, System& s, int threads) {
   Particles& p = s.particles;
   p.resize(0);
-  if (!r.particles.file.empty()) {
+  if (r.particles.from) {
+    p.add(0, 0.5, r.particles.density, 0.0, 0.0, 0.0);  // replaced by the source's grains below
+  } else if (!r.particles.file.empty()) {
     read_particles_csv(r.particles.file, r.particles.density, r.cell.L, p);
   } else {
     Rng rng(derive_seed(r.seed, "particles"));
@@ -98,6 +115,7 @@ void build_system(const Recipe& r, System& s, int threads) {
   s.sort_interval = r.sort_interval;
   s.threads = threads;
   s.forces_valid = false;
+  if (r.particles.from) load_source_state(r, s);
 }
 
 GrainSummary summarize(const Particles& p) {
@@ -210,9 +228,9 @@ void explain_capillary_scales(const Recipe& r, const Scales& sc) {
 }  // namespace
 
 void validate_recipe(const Recipe& r, const GrainSummary& g, const Scales& sc) {
-  const bool drawn = r.particles.file.empty();
+  const bool drawn = r.particles.file.empty() && !r.particles.from;
   if (drawn) summarize(r);  // refuses a distribution with (almost) no weight, whether or not drawn yet
-  const std::string diameter = drawn ? "/particles/diameter" : "/particles/file";
+  const std::string diameter = drawn ? "/particles/diameter" : r.particles.from ? "/particles/from" : "/particles/file";
   // Grains whose size or mass is not a usable floating-point number.
   const double d3 = sc.a * sc.a * sc.a;
   if (!(std::isnormal(d3) && std::isnormal(g.volume)))
@@ -246,7 +264,7 @@ void validate_recipe(const Recipe& r, const GrainSummary& g, const Scales& sc) {
   const double list_range = r.time_step.dt > 0 ? range : std::max(range, 0.25 * skin);
   const double rc = 2.0 * g.r_max + list_range + skin;
   if (std::isfinite(L) && !(L > 2.0 * rc)) {
-    std::string key = !std::isnan(r.cell.L[0]) ? "/cell/L" : drawn ? "/particles/count" : "/particles/file";
+    std::string key = !std::isnan(r.cell.L[0]) ? "/cell/L" : drawn ? "/particles/count" : diameter;
     if (range >= 2.0 * g.r_max && range >= skin)  // the capillary law's range is V_m^(1/3)
       key = r.laws[widest].pointer + (r.laws[widest].params.has("V_m") ? "/V_m" : "");
     else if (skin >= 2.0 * g.r_max) key = "/neighbour/skin_over_a";
@@ -264,12 +282,12 @@ void validate_recipe(const Recipe& r, const GrainSummary& g, const Scales& sc) {
 }
 
 void check_recipe(const Recipe& r) {
-  if (r.particles.file.empty()) {
+  if (r.particles.file.empty() && !r.particles.from) {
     const GrainSummary g = summarize(r);
     validate_recipe(r, g, make_scales(r, g));
     return;
   }
-  System s;  // the grains of /particles/file are read (and checked line by line)
+  System s;  // the grains of /particles/file are read (and checked line by line), or the source's checkpoint
   build_system(r, s, 1);
   const GrainSummary g = summarize(s.particles);
   validate_recipe(r, g, make_scales(r, g));

@@ -6,6 +6,9 @@
 #include <set>
 #include <sstream>
 
+#include "wetdem/io/checkpoint.hpp"
+#include "wetdem/io/files.hpp"
+
 namespace wetdem::io {
 
 using nlohmann::json;
@@ -136,8 +139,22 @@ const std::vector<std::string> kTopKeys = {"particles", "cell",   "contact_laws"
 
 void parse_particles(json& j, Recipe& r) {
   auto& P = r.particles;
-  const ParamValues v = check(j, "/particles", kParticlesParams, {"diameter"});
+  const ParamValues v = check(j, "/particles", kParticlesParams, {"diameter", "from"});
   P.density = v.real("density");
+  if (r.particles.from) {
+    for (const char* k : {"count", "diameter", "file"})
+      if (j.contains(k) && !(j[k].is_string() && j[k].get<std::string>().empty()))
+        throw RecipeError(std::string("/particles/") + k,
+                          "conflicts with /particles/from: the grains come from the checkpoint of " +
+                              r.particles.from->folder.string());
+    const json& src = r.particles.from->recipe.at("particles");  // checked by load_source()
+    const double rho = src.at("density").get<double>();
+    if (P.density != rho)
+      throw RecipeError("/particles/density", "conflicts with /particles/from: the grains of " +
+                                                  r.particles.from->folder.string() + " have the density " + fmt(rho) +
+                                                  " kg/m^3 (leave it out)");
+    return;
+  }
   const std::string& file = v.text("file");
   if (!file.empty()) {
     P.file = fs::path(file).is_absolute() ? fs::path(file) : fs::absolute(r.base_dir / file);
@@ -197,8 +214,91 @@ void parse_particles(json& j, Recipe& r) {
   }
 }
 
+void check_source(SourceRun& s, json& j);
+
+/// /particles/from: reads the source folder's run.json and final checkpoint,
+/// and fills in the sections of `j` it does not give from the source's.
+std::shared_ptr<const SourceRun> load_source(json& j, const fs::path& base_dir) {
+  if (!j.contains("particles") || !j["particles"].is_object() || !j["particles"].contains("from")) return nullptr;
+  const std::string ptr = "/particles/from";
+  const json& f = j["particles"]["from"];
+  if (!f.is_string() || f.get<std::string>().empty()) throw RecipeError(ptr, "must be a run folder (string)");
+  auto src = std::make_shared<SourceRun>();
+  const fs::path given = f.get<std::string>();
+  src->folder = (given.is_absolute() ? given : fs::absolute(base_dir / given)).lexically_normal();
+  const std::string dir = src->folder.string();
+  std::error_code ec;
+  if (!fs::is_directory(src->folder, ec)) throw RecipeError(ptr, "no such run folder: " + dir);
+  const fs::path rj = src->folder / "run.json", ck = src->folder / "checkpoint.bin";
+  if (!fs::is_regular_file(rj, ec)) throw RecipeError(ptr, dir + " has no run.json: not a wetdem run folder");
+  try {
+    src->recipe = parse_json_text(read_file(rj), rj.string());
+  } catch (const std::exception& e) {
+    throw RecipeError(ptr, e.what());
+  }
+  if (!src->recipe.is_object() || !src->recipe.contains("protocol") || !src->recipe["protocol"].is_array())
+    throw RecipeError(ptr, rj.string() + " holds no resolved recipe");
+  if (!fs::is_regular_file(ck, ec))
+    throw RecipeError(ptr, dir + " has no checkpoint.bin: the run never reached a checkpoint");
+  try {
+    src->checkpoint = std::make_shared<const CheckpointReader>(ck);
+    src->meta = src->checkpoint->get_json("meta");
+  } catch (const CheckpointError& e) {
+    throw RecipeError(ptr, e.what());
+  }
+  try {
+    check_source(*src, j);
+  } catch (const json::exception& e) {
+    throw RecipeError(ptr, rj.string() + " or its checkpoint's meta is malformed: " + e.what());
+  }
+  return src;
+}
+
+void check_source(SourceRun& s, json& j) {
+  const std::string ptr = "/particles/from", dir = s.folder.string(), rj = (s.folder / "run.json").string();
+  const json& m = s.meta;
+  const std::size_t stages = s.recipe["protocol"].size();
+  if (!m.is_object() || m.value("run_format", 0) != kRunFormat)
+    throw RecipeError(ptr, s.checkpoint->where() + "run format " +
+                               (m.is_object() ? m.value("run_format", json(1)).dump() : "?") + ", this wetdem reads " +
+                               std::to_string(kRunFormat) + " only: run the source recipe again with this wetdem");
+  if (m.value("recipe", std::string()) != recipe_identity(s.recipe))
+    throw RecipeError(ptr, s.checkpoint->where() + "written by another recipe than " + rj +
+                               " holds (was run.json edited?)");
+  if (!m.contains("stage") || !m["stage"].is_number_unsigned() || m["stage"].get<std::size_t>() != stages)
+    throw RecipeError(ptr, dir + " has not finished (its checkpoint is in stage " +
+                               (m.contains("stage") ? m["stage"].dump() : "?") + " of " + std::to_string(stages) +
+                               "): finish it first (wetdem run --resume " + dir + ")");
+  const json w = s.recipe.value("wetdem", json::object());
+  s.stage_offset = stages + w.value("from", json::object()).value("stage_offset", std::size_t{0});
+  // What this recipe leaves out is the source's: the same laws, time step, ...
+  for (const char* k : {"modules", "contact_laws", "integrator", "time_step", "neighbour", "limits", "scales"})
+    if (!j.contains(k) && s.recipe.contains(k)) j[k] = s.recipe[k];
+  if (!j.contains("cell") && s.recipe.contains("cell")) {
+    j["cell"] = s.recipe["cell"];
+    if (j["cell"].is_object()) j["cell"].erase("L");  // the cell's shape is the checkpoint's
+  }
+  // The reference diameter of the source (its mean diameter, summed in the
+  // order the grains were drawn), so that the reduced units are the same.
+  if (!j.contains("scales")) j["scales"] = json::object();
+  json& sc = j["scales"];
+  if (sc.is_object() && !sc.contains("a")) {
+    const json a = w.value("scales", json::object()).value("a", json());
+    if (a.is_number()) sc["a"] = a;
+  }
+  const json& sp = s.recipe.at("particles");
+  if (!sp.is_object() || !sp.contains("density") || !sp["density"].is_number())
+    throw RecipeError(ptr, rj + " has no /particles/density: not a resolved recipe");
+  json& p = j["particles"];
+  p["from"] = dir;
+  if (!p.contains("density")) p["density"] = sp["density"];
+}
+
 void parse_cell(json& j, Recipe& r) {
   const ParamValues v = check(j, "/cell", kCellParams, {"L"});
+  if (j.contains("L") && r.particles.from)
+    throw RecipeError("/cell/L", "conflicts with /particles/from: the cell is the checkpoint's of " +
+                                     r.particles.from->folder.string());
   if (j.contains("L")) {
     const json& L = j["L"];
     if (!L.is_array() || L.size() != 3)
@@ -274,6 +374,8 @@ Recipe parse_recipe(json j, const fs::path& base_dir, const std::vector<std::str
   if (j.contains("wetdem") && !j["wetdem"].is_object())  // run.json's provenance block: informational
     throw RecipeError("/wetdem", "must be an object (written by wetdem in run.json)");
 
+  r.particles.from = load_source(j, base_dir);  // before the sections it fills in
+
   {  // modules: the search path comes first, everything else needs it
     json& mj = section(j, "", "modules");
     if (!mj.contains("paths")) mj["paths"] = json::array();
@@ -315,6 +417,19 @@ Recipe parse_recipe(json j, const fs::path& base_dir, const std::vector<std::str
       check_composition(slots);
     } catch (const std::invalid_argument& e) {
       throw RecipeError("/contact_laws", e.what());
+    }
+    if (r.particles.from) {  // the contacts' history is that of the source's laws
+      const json& src = r.particles.from->recipe.value("contact_laws", json::array());
+      std::string names;
+      for (const json& l : src) names += (names.empty() ? "" : ", ") + l.value("law", std::string("?"));
+      for (std::size_t k = 0; k < std::max(src.size(), r.laws.size()); ++k) {
+        const std::string name = k < src.size() ? src[k].value("law", std::string()) : std::string();
+        if (k < r.laws.size() && k < src.size() && r.laws[k].name == name) continue;
+        throw RecipeError(k < r.laws.size() ? "/contact_laws/" + std::to_string(k) + "/law" : "/contact_laws",
+                          "the run of /particles/from (" + r.particles.from->folder.string() + ") has the laws [" +
+                              names + "]: the contacts' history continues with the same laws in the same order "
+                              "(their parameters may change)");
+      }
     }
   }
 
@@ -362,11 +477,11 @@ Recipe parse_recipe(json j, const fs::path& base_dir, const std::vector<std::str
       r.protocol_objects.push_back(create<Protocol>(u, u.info.descriptor->create_protocol));
       r.protocols.push_back(std::move(u));
     }
-    const bool has_positions = !r.particles.file.empty();
+    const bool has_positions = !r.particles.file.empty() || r.particles.from;
     if (!has_positions && !r.protocol_objects.front()->creates_configuration())
       throw RecipeError("/protocol/0", "the grains have no positions yet: start with a preparation protocol (e.g. "
                                        "\"prepare_gas\") or give /particles/file");
-    if (has_positions) {
+    if (!r.particles.file.empty()) {
       for (int a = 0; a < 3; ++a)
         if (std::isnan(r.cell.L[a]))
           throw RecipeError("/cell/L", "required when the positions come from /particles/file");
@@ -479,7 +594,12 @@ json recipe_schema(ModuleLoader& loader) {
                 {"properties",
                  {{"paths", {{"type", "array"}, {"items", {{"type", "string"}}}, {"description", "extra module folders"}}}}}};
   json props = {
-      {"particles", table_schema(kParticlesParams, {{"diameter", diameter}}, "the grains")},
+      {"particles", table_schema(kParticlesParams,
+                                 {{"diameter", diameter},
+                                  {"from", {{"type", "string"},
+                                            {"description", "run folder whose final state (grains, cell, contacts "
+                                                            "with their history) this run continues"}}}},
+                                 "the grains")},
       {"cell", table_schema(kCellParams, {{"L", cell_L}}, "the periodic cell and its stress controller")},
       {"contact_laws", {{"description", "the contact laws, composed in this order"},
                         {"type", "array"},

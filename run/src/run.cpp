@@ -90,8 +90,6 @@ std::string now_iso() {
 }
 
 const char* kCheckpoint = "checkpoint.bin";
-/// Version of the run state in a checkpoint's meta (1: before it was recorded).
-constexpr int kRunFormat = 2;
 
 }  // namespace
 
@@ -135,6 +133,14 @@ Run::Run(Recipe recipe, Options opt, std::unique_ptr<FolderLock> lock)
   scales_ = make_scales(recipe_, system_);
   validate_recipe(recipe_, summarize(system_.particles), scales_);
   integrator_.reset(recipe_.integrator.info.descriptor->create_integrator(recipe_.integrator.params));
+  if (const auto& src = recipe_.particles.from; src && !resuming &&
+      src->recipe.value("integrator", json::object()).value("name", std::string()) == recipe_.integrator.name) {
+    try {  // the same integrator continues from its state
+      integrator_->load_state(state_from_json(src->meta.at("integrator"), src->checkpoint->where() + "meta, integrator: "));
+    } catch (const std::exception& e) {
+      throw RecipeError("/particles/from", e.what());
+    }
+  }
   stage_state_.assign(recipe_.protocols.size(), std::nullopt);
   std::error_code ec;
   if (!resuming) {
@@ -242,10 +248,20 @@ void Run::write_run_json() {
                    {"E", num(scales_.E)},
                    {"nu", num(scales_.nu)},
                    {"K_N", num(scales_.K_N)}}}};
+  if (const auto& src = recipe_.particles.from)  // the run whose final state this one continues
+    j["wetdem"]["from"] = {{"folder", src->folder.string()},
+                           {"identity", recipe_identity(src->recipe)},
+                           {"title", src->recipe.value("title", std::string())},
+                           {"step", system_.step},
+                           {"stage_offset", src->stage_offset}};
   write_file_atomic(dir_ / "run.json", j.dump(2) + "\n");
 }
 
-std::uint64_t Run::seed() const { return derive_seed(recipe_.seed, "stage" + std::to_string(stage_)); }
+std::uint64_t Run::seed() const {
+  // a run from another's state numbers its stages after the source's, as one recipe of both would
+  const std::size_t offset = recipe_.particles.from ? recipe_.particles.from->stage_offset : 0;
+  return derive_seed(recipe_.seed, "stage" + std::to_string(stage_ + offset));
+}
 
 std::vector<std::string> Run::declared_outputs() const {
   std::vector<std::string> names;

@@ -35,6 +35,9 @@
 
 namespace wetdem::io {
 
+/// Version of the run state in a checkpoint's meta (1: before it was recorded).
+inline constexpr int kRunFormat = 2;
+
 /// A checkpoint that cannot be used: damaged, truncated, foreign, or not
 /// matching the recipe.  Bad input: `wetdem run --resume` exits with status 2.
 class CheckpointError : public std::runtime_error {

@@ -31,11 +31,24 @@ struct DiameterSpec {
   double median = 0, sigma = 0;       ///< lognormal: median (m) and σ of ln d
 };
 
+class CheckpointReader;
+
+/// /particles/from: the final state of another run's folder, which this run
+/// continues (grains, cell, contacts with their history, integrator state).
+struct SourceRun {
+  std::filesystem::path folder;                         ///< absolute
+  nlohmann::json recipe;                                ///< its run.json
+  std::shared_ptr<const CheckpointReader> checkpoint;  ///< its checkpoint.bin, read and verified
+  nlohmann::json meta;                                  ///< the checkpoint's meta section
+  std::size_t stage_offset = 0;  ///< stages run before this run's first (their seeds continue the source's)
+};
+
 struct ParticleSpec {
   long long count = 0;
   DiameterSpec diameter;
   double density = 2500;        ///< kg/m³
   std::filesystem::path file;   ///< explicit configuration (CSV), empty if none
+  std::shared_ptr<const SourceRun> from;  ///< /particles/from, null if none
 };
 
 struct CellSpec {
