@@ -78,7 +78,11 @@ def test_cli_fit_and_table(tmp_path):
     r = subprocess.run([sys.executable, "-m", "wetdem.strength", "table", "--dry", str(t), "--wet", str(t)],
                        capture_output=True, text=True, env=env)
     assert r.returncode == 0, r.stderr
-    assert r.stdout.count("\n") == 6 and "| 0.1 | 3/3 |" in r.stdout, r.stdout
+    lines = r.stdout.splitlines()
+    assert len(lines) == 6 and all(x.count("|") == 10 for x in lines), r.stdout
+    M, q0 = line_of(PHI, C)
+    p = 0.1 * (1.2 + 0.3 / 1.1)
+    assert lines[2].startswith(f"| 0.1 | {(M * p + q0) / p:.3f} ± 0.000 | {p:.3f} ± 0.000 | {M * p + q0:.3f} ± 0.000 |")
     bad = tmp_path / "bad.csv"
     bad.write_text("P_star,q\n1,2\n")
     r = subprocess.run([sys.executable, "-m", "wetdem.strength", "fit", str(bad)], capture_output=True, text=True,

@@ -121,17 +121,21 @@ def fit_text(f):
 
 
 def _pm(x, sd, digits):
-    return f"{x:.{digits}g}" if math.isnan(sd) else f"{x:.{digits}g} ± {sd:.2g}"
+    """x ± sd, both to the second significant digit of sd (x to `digits` digits alone)."""
+    if math.isnan(sd):
+        return f"{x:.{digits}g}"
+    d = max(0, 1 - math.floor(math.log10(sd))) if sd > 0 else digits
+    return f"{x:.{d}f} ± {sd:.{d}f}"
 
 
 def table_text(dry, wet):
     """The markdown table of docs/strength.md: per P*, mean ± s.d. over the samples."""
     d = {x["P_star"]: x for x in group(dry)}
     w = {x["P_star"]: x for x in group(wet)}
-    out = ["| P\\* | samples | dry q/p | dry p\\* | dry q\\* | wet q/p | wet p\\* | wet q\\* | wet e | wet z |",
-           "|---|---|---|---|---|---|---|---|---|---|"]
+    out = ["| P\\* | dry q/p | dry p\\* | dry q\\* | wet q/p | wet p\\* | wet q\\* | wet e | wet z |",
+           "|---|---|---|---|---|---|---|---|---|"]
     for P in sorted(set(d) | set(w)):
-        cells = [f"{P:g}", "/".join(str(s[P]["n"]) for s in (d, w) if P in s)]
+        cells = [f"{P:g}"]
         for s, keys in ((d, ("q_over_p_crit", "p_star_crit", "q_star_crit")),
                         (w, ("q_over_p_crit", "p_star_crit", "q_star_crit", "e_crit", "z_crit"))):
             for k in keys:
