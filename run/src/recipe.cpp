@@ -419,11 +419,17 @@ Recipe parse_recipe(json j, const fs::path& base_dir, const std::vector<std::str
       throw RecipeError("/contact_laws", e.what());
     }
     if (r.particles.from) {  // the contacts' history is that of the source's laws
-      const json& src = r.particles.from->recipe.value("contact_laws", json::array());
+      json src = r.particles.from->recipe.value("contact_laws", json::array());
+      if (!src.is_array()) src = json::array();
+      const auto law_of = [&](std::size_t k) {
+        return k < src.size() && src[k].is_object() && src[k].contains("law") && src[k]["law"].is_string()
+                   ? src[k]["law"].get<std::string>()
+                   : std::string("?");
+      };
       std::string names;
-      for (const json& l : src) names += (names.empty() ? "" : ", ") + l.value("law", std::string("?"));
+      for (std::size_t k = 0; k < src.size(); ++k) names += (k ? ", " : "") + law_of(k);
       for (std::size_t k = 0; k < std::max(src.size(), r.laws.size()); ++k) {
-        const std::string name = k < src.size() ? src[k].value("law", std::string()) : std::string();
+        const std::string name = law_of(k);
         if (k < r.laws.size() && k < src.size() && r.laws[k].name == name) continue;
         throw RecipeError(k < r.laws.size() ? "/contact_laws/" + std::to_string(k) + "/law" : "/contact_laws",
                           "the run of /particles/from (" + r.particles.from->folder.string() + ") has the laws [" +
