@@ -13,6 +13,7 @@ add_library(wetdem_core SHARED
   src/cell_control.cpp
   src/module_loader.cpp
   src/state_record.cpp
+  src/energy.cpp
 )
 add_library(wetdem::core ALIAS wetdem_core)
 # The force loop is written as simd loops; the neighbour list and the

@@ -68,6 +68,20 @@ class CapillaryMaugis final : public ContactLaw {
       fn[k] = acts ? fn[k] - f : fn[k];
       flags[k] |= (acts & !(h > 0.0)) ? kDistant : 0;
     }
+    if (b.energy != nullptr) {  // energy budget: U = ∫_0^D |F_cap| dD' while a meniscus acts
+      double* __restrict uc = b.energy[kEnergyCapillary];
+#pragma omp simd
+      for (std::size_t k = 0; k < n; ++k) {
+        const double a = 4.0 * Rstar[k];
+        const double F0 = M_PI * a * gcos;
+        const double c = 4.0 * V_m / (M_PI * a);
+        const double D = -hh[k];
+        // F0 (D + sqrt(c) − sqrt(D² + c)) = F0 D (1 − D/(q + sqrt(c))) for D > 0, F0 D in contact
+        const double sc = std::sqrt(c), q = std::sqrt(D * D + c);
+        const double u = D > 0.0 ? F0 * D * (1.0 - D / (q + sc)) : F0 * D;
+        uc[k] += bridge[k] != 0.0 ? u : 0.0;  // the bridge column as just updated: a meniscus acts
+      }
+    }
   }
 
  private:

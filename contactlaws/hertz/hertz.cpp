@@ -73,6 +73,11 @@ class Hertz final : public ContactLaw {
     const double kpm = qmax > 0.0 ? 2.0 * estar * std::pow(qmax, 0.2) : 0.0;
 #pragma omp simd
     for (std::size_t k = 0; k < n; ++k) ks[k] = ks[k] == qmax ? kpm * mstar[k] : 0.0;
+    if (b.energy != nullptr) {  // energy budget: (8/15) E* sqrt(R*) h^(5/2) = (2/5) F_N^E h
+      double* __restrict un = b.energy[kEnergyNormal];
+#pragma omp simd
+      for (std::size_t k = 0; k < n; ++k) un[k] += h[k] > 0.0 ? 0.4 * fe[k] * h[k] : 0.0;
+    }
   }
 
  private:

@@ -2,6 +2,7 @@
 // "Linear normal" and the linear variant of the tangential law):
 //   F_N^E = K_N h                          (h > 0)
 //   dF_T = −K_T du_T,  |F_T| <= μ F_N^E    (wetdem/laws/tangential_spring.hpp)
+// Stored energy (energy budget): ½ K_N h² and |F_T|²/(2 K_T).
 // Roles: normal + tangential.  History: the tangential force (3 columns).
 // Add `viscous` for damping, `capillary_maugis` for menisci and
 // `rolling_pivoting` for rolling resistance (the paper's RR case).
@@ -82,6 +83,18 @@ class Linear final : public ContactLaw {
       fty[k] = touch ? fty[k] + f.fy : fty[k];
       ftz[k] = touch ? ftz[k] + f.fz : ftz[k];
       flags[k] |= (touch & slide) ? kSliding : 0;
+    }
+    if (b.energy != nullptr) {  // energy budget: ½ K_N h², |F_T|²/(2 K_T)
+      double* __restrict un = b.energy[kEnergyNormal];
+      double* __restrict ut = b.energy[kEnergyTangential];
+      const double half_inv_kt = kT > 0.0 ? 0.5 / kT : 0.0;
+#pragma omp simd
+      for (std::size_t k = 0; k < n; ++k) {
+        const double h = hh[k];
+        const bool touch = h > 0.0;
+        un[k] += touch ? 0.5 * kN * h * h : 0.0;
+        ut[k] += (hx[k] * hx[k] + hy[k] * hy[k] + hz[k] * hz[k]) * half_inv_kt;
+      }
     }
   }
 

@@ -86,6 +86,14 @@ class Mindlin final : public ContactLaw {
       ftz[k] = touch ? ftz[k] + f.fz : ftz[k];
       flags[k] |= (touch & slide) ? kSliding : 0;
     }
+    if (b.energy != nullptr) {  // energy budget: |F_T|²/(2 K_T) with the current K_T
+      double* __restrict ut = b.energy[kEnergyTangential];
+#pragma omp simd
+      for (std::size_t k = 0; k < n; ++k) {
+        const double f2 = hx[k] * hx[k] + hy[k] * hy[k] + hz[k] * hz[k];
+        ut[k] += hk[k] > 0.0 ? 0.5 * f2 / hk[k] : 0.0;
+      }
+    }
   }
 
  private:

@@ -104,6 +104,13 @@ class RollingPivoting final : public ContactLaw {
       mz[k] = touch ? mz[k] + (g.fz + mp * nz) : mz[k];
       flags[k] |= (touch & capped) ? kRolling : 0;
     }
+    if (b.energy != nullptr) {  // energy budget: |Γ_R|²/(2 K_R) + Γ_P²/(2 K_P)
+      double* __restrict ur = b.energy[kEnergyRolling];
+      const double hr = kr > 0.0 ? 0.5 / kr : 0.0, hpv = kp > 0.0 ? 0.5 / kp : 0.0;
+#pragma omp simd
+      for (std::size_t k = 0; k < n; ++k)
+        ur[k] += (hx[k] * hx[k] + hy[k] * hy[k] + hz[k] * hz[k]) * hr + hp[k] * hp[k] * hpv;
+    }
   }
 
  private:

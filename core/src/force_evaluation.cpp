@@ -245,9 +245,15 @@ std::pair<std::size_t, std::size_t> System::grain_share(int t, int team) const {
 void System::compute_forces() { evaluate(nullptr, false); }
 
 void System::compute_forces(StepHooks& hooks) {
+  struct Stepping {  // the energy budget counts this evaluation's work (a step)
+    bool& on;
+    ~Stepping() { on = false; }
+  } stepping{impl_->stepping_};
+  stepping.on = true;
   hooks.before_pass(*this);
   evaluate(&hooks, hooks.has_before_forces());
   hooks.after_pass(*this);
+  if (impl_->energy_on_) account_energy_step();
 }
 
 void System::evaluate(StepHooks* h, bool before) {
@@ -294,7 +300,9 @@ void System::evaluate(StepHooks* h, bool before) {
                  cell.L[0], cell.L[1], cell.L[2], cell.rate(0), cell.rate(1), cell.rate(2),
                  std::max(interaction_range(), closing_band()), dt,
                  vec,
-                 vec && (nt > 1 || P.size() * (sizeof(pipeline::PackedPos) + sizeof(pipeline::PackedKin)) > kPrefetchBytes)};
+                 vec && (nt > 1 || P.size() * (sizeof(pipeline::PackedPos) + sizeof(pipeline::PackedKin)) > kPrefetchBytes),
+                 I.energy_on_ ? I.energy_col_ : pipeline::kNoEnergy, I.stepping_};
+  if (I.energy_on_ && I.energy_chunks_.size() < nchunks) I.energy_chunks_.resize(nchunks);
   // One team for the whole evaluation.  Thread t evaluates the chunks
   // [c_t, c_t+1) (fixed chunk boundaries, contiguous shares, in chunk order)
   // and adds their pair results to its own sums of the grains (one thread:
@@ -395,7 +403,9 @@ void System::evaluate(StepHooks* h, bool before) {
                                          : t == 0          ? 0u
                                          : select_store    ? static_cast<std::uint32_t>(c0 * kChunk)
                                                            : pipeline::kStoreAll;
-      for (std::size_t c = c0; c < c1; ++c) pipeline::evaluate_chunk(K, I.laws_, s, c, I.chunks_[c], sums, store_before);
+      for (std::size_t c = c0; c < c1; ++c)
+        pipeline::evaluate_chunk(K, I.laws_, s, c, I.chunks_[c], sums, store_before,
+                                 I.energy_on_ ? &I.energy_chunks_[c] : nullptr);
       // the grains whose pairs are all the thread's own, then (after the
       // barrier) those shared between threads.  The own ones go to the hooks
       // before the barrier only on the vector path, whose chunks read the
@@ -455,6 +465,7 @@ void System::evaluate(StepHooks* h, bool before) {
     m << ", or an initial configuration with large overlaps.";
     throw SimulationError(m.str());
   }
+  if (I.energy_on_) collect_energy(I.stepping_);
   forces_valid = true;
 }
 

@@ -119,8 +119,33 @@ inline void load_kin8(const double* kin, const std::uint32_t* ix, __m512d c[8]) 
   }
 }
 
+/// Energy budget: the second half of the work of each law's last force and
+/// torques on pair p over this step, which leaves the reach (the first half
+/// was accounted by the step that made them, law_energy).
+void drop_energy(const Kernel& K, const ChunkScratch& s, std::size_t p) {
+  detail::EnergyChunk& e = *s.e_out;
+  const std::uint32_t a = K.ci[p], b = K.cj[p];
+  const double d[3] = {K.L0 * (K.sx[b] + K.shx[p] - K.sx[a]), K.L1 * (K.sy[b] + K.shy[p] - K.sy[a]),
+                       K.L2 * (K.sz[b] + K.shz[p] - K.sz[a])};
+  const double dv[3] = {K.vx[b] - K.vx[a] + K.e0 * d[0], K.vy[b] - K.vy[a] + K.e1 * d[1],
+                        K.vz[b] - K.vz[a] + K.e2 * d[2]};
+  const double wm[3] = {0.5 * (K.wx[a] + K.wx[b]), 0.5 * (K.wy[a] + K.wy[b]), 0.5 * (K.wz[a] + K.wz[b])};
+  const double wr[3] = {K.wx[a] - K.wx[b], K.wy[a] - K.wy[b], K.wz[a] - K.wz[b]};
+  for (std::size_t l = 0; 2 * l < e.W.size(); ++l) {
+    const std::size_t c = K.energy_col + kEnergyColumns * l;
+    double wn = 0.0, wt = 0.0;
+    for (int q = 0; q < 3; ++q) {
+      wn += K.hist[c + q][p] * dv[q];
+      wt += K.hist[c + 3 + q][p] * dv[q] + K.hist[c + 6 + q][p] * wm[q] + 0.5 * K.hist[c + 9 + q][p] * wr[q];
+    }
+    e.W[2 * l] += 0.5 * K.dt * wn;
+    e.W[2 * l + 1] += 0.5 * K.dt * wt;
+  }
+}
+
 /// A pair that has left the reach of every law loses its history and results.
-void drop_pair(const Kernel& K, std::size_t p) {
+void drop_pair(const Kernel& K, const ChunkScratch& s, std::size_t p) {
+  if (K.energy_col != kNoEnergy && K.energy_step) drop_energy(K, s, p);
   for (std::size_t c = 0; c < K.ncol; ++c) K.hist[c][p] = 0.0;
   K.Cfx[p] = K.Cfy[p] = K.Cfz[p] = K.Cfn[p] = 0.0;
   K.Ctix[p] = K.Ctiy[p] = K.Ctiz[p] = K.Ctjx[p] = K.Ctjy[p] = K.Ctjz[p] = 0.0;
@@ -149,7 +174,7 @@ void drop_pair(const Kernel& K, std::size_t p) {
     s.Ra[n] = s.qRa[q];
     s.Rb[n] = s.qRb[q];
     n += s.qin[q];
-    if ((s.qin[q] ^ 1u) & state[q] & kInRange) drop_pair(K, p0 + q);
+    if ((s.qin[q] ^ 1u) & state[q] & kInRange) drop_pair(K, s, p0 + q);
   }
   return n;
 }
@@ -200,7 +225,7 @@ WETDEM_PHASE std::size_t reach_compact_avx512(const Kernel& K, ChunkScratch& s, 
         valid, _mm512_maskz_cvtepu8_epi64(valid, _mm_maskz_loadu_epi8(valid, state + q)), _mm512_set1_epi64(kInRange));
     if (__mmask8 drop = was & static_cast<__mmask8>(~k))
       for (unsigned l = 0; l < 8; ++l)
-        if (drop & (1u << l)) drop_pair(K, p0 + q + l);
+        if (drop & (1u << l)) drop_pair(K, s, p0 + q + l);
     const __m256i pq = _mm256_add_epi32(lane, _mm256_set1_epi32(static_cast<int>(p0 + q)));
     _mm256_storeu_si256(reinterpret_cast<__m256i*>(s.pair + n), _mm256_maskz_compress_epi32(k, pq));
     _mm256_storeu_si256(reinterpret_cast<__m256i*>(s.i + n),
@@ -586,6 +611,58 @@ WETDEM_PHASE void virial_and_sums(const GrainSums& G, const ChunkScratch& s, std
   opair = op;
 }
 
+/// Energy budget, before law l: the shared sums it will add to.
+WETDEM_PHASE void energy_before(ChunkScratch& s, std::size_t n) {
+  const double* src[7] = {s.fn, s.ftx, s.fty, s.ftz, s.mx, s.my, s.mz};
+  for (int a = 0; a < 7; ++a) std::copy(src[a], src[a] + n, s.e_before[a]);
+}
+
+/// Energy budget, after law l: its contribution (the shared sums minus what
+/// they were before it) as a force on j and torques on i and j, its work over
+/// the step — the trapezoid of its last and current force and torques over
+/// the step's relative displacement and rotations, dt (dv, ω) at the half
+/// step, as velocity Verlet moves the grains — and its stored energy.  Its
+/// current force and torques replace the last ones in the store's columns.
+WETDEM_PHASE void law_energy(const Kernel& K, ChunkScratch& s, std::size_t l, std::size_t n, double u_run[2]) {
+  detail::EnergyChunk& e = *s.e_out;
+  double u[2] = {0.0, 0.0};  // normal, the other terms
+  for (unsigned t = 0; t < kEnergyTerms; ++t)
+    for (std::size_t k = 0; k < n; ++k) u[t != kEnergyNormal] += s.e_u[t][k];
+  for (int part = 0; part < 2; ++part) {
+    e.U[2 * l + part] += u[part] - u_run[part];
+    u_run[part] = u[part];
+  }
+  double* c[kEnergyColumns];
+  for (std::size_t q = 0; q < kEnergyColumns; ++q) c[q] = s.hist[K.energy_col + kEnergyColumns * l + q].v;
+  double wn = 0.0, wt = 0.0;
+  for (std::size_t k = 0; k < n; ++k) {
+    const double nx = s.nx[k], ny = s.ny[k], nz = s.nz[k];
+    const double fn = s.fn[k] - s.e_before[0][k];
+    const double ftx = s.ftx[k] - s.e_before[1][k], fty = s.fty[k] - s.e_before[2][k],
+                 ftz = s.ftz[k] - s.e_before[3][k];
+    const double mx = s.mx[k] - s.e_before[4][k], my = s.my[k] - s.e_before[5][k], mz = s.mz[k] - s.e_before[6][k];
+    // as pair_results(): torque on i −l_i (n × ft) + m, on j −l_j (n × ft) − m
+    const double cx = ny * ftz - nz * fty, cy = nz * ftx - nx * ftz, cz = nx * fty - ny * ftx;
+    const double ls = s.li[k] + s.lj[k], ld = s.li[k] - s.lj[k];
+    const double v[kEnergyColumns] = {fn * nx, fn * ny, fn * nz, ftx, fty, ftz, -ls * cx, -ls * cy, -ls * cz,
+                                      -ld * cx + 2.0 * mx, -ld * cy + 2.0 * my, -ld * cz + 2.0 * mz};
+    const double x[kEnergyColumns] = {s.dvx[k], s.dvy[k], s.dvz[k], s.dvx[k], s.dvy[k], s.dvz[k],
+                                      s.wmx[k], s.wmy[k], s.wmz[k], 0.5 * s.wrx[k], 0.5 * s.wry[k], 0.5 * s.wrz[k]};
+    for (std::size_t q = 0; q < 3; ++q) {
+      wn += (c[q][k] + v[q]) * x[q];
+      c[q][k] = v[q];
+    }
+    for (std::size_t q = 3; q < kEnergyColumns; ++q) {
+      wt += (c[q][k] + v[q]) * x[q];
+      c[q][k] = v[q];
+    }
+  }
+  if (K.energy_step) {
+    e.W[2 * l] += 0.5 * K.dt * wn;
+    e.W[2 * l + 1] += 0.5 * K.dt * wt;
+  }
+}
+
 /// Statistics of one chunk.
 struct ChunkStats {
   std::size_t touching = 0, distant = 0, sliding = 0;
@@ -680,9 +757,16 @@ void prefetch_partners(const Kernel& K, std::size_t p0) {
 
 /// One chunk: reach, batch, laws, results (see wetdem/system.hpp).
 void evaluate_chunk(const Kernel& K, const std::vector<LawSlot>& laws, ChunkScratch& cs, std::size_t chunk,
-                    detail::ChunkResult& out, const GrainSums& sums, std::uint32_t store_before) {
+                    detail::ChunkResult& out, const GrainSums& sums, std::uint32_t store_before,
+                    detail::EnergyChunk* energy) {
   const std::size_t p0 = chunk * kChunk;
   const std::size_t m = std::min(kChunk, K.npairs - p0);
+  cs.e_out = energy;
+  if (energy != nullptr) {
+    energy->W.assign(2 * laws.size(), 0.0);
+    energy->U.assign(2 * laws.size(), 0.0);
+    energy->Ut = {};
+  }
   std::size_t n;
 #if WETDEM_AVX512
   if (K.vector_path) {
@@ -713,9 +797,24 @@ void evaluate_chunk(const Kernel& K, const std::vector<LawSlot>& laws, ChunkScra
       load_history(K, cs, n16);
     cs.batch.n = n;
     cs.batch.dt = K.dt;
-    for (std::size_t l = 0; l < laws.size(); ++l) {
-      cs.batch.hist = cs.law_hist[l].data();
-      laws[l].law->compute(cs.batch);
+    if (energy == nullptr) {
+      cs.batch.energy = nullptr;
+      for (std::size_t l = 0; l < laws.size(); ++l) {
+        cs.batch.hist = cs.law_hist[l].data();
+        laws[l].law->compute(cs.batch);
+      }
+    } else {  // the same, with each law's energy (law_energy)
+      cs.batch.energy = cs.e_ptr;
+      for (auto& a : cs.e_u) std::fill(a, a + n, 0.0);
+      double u_run[2] = {0.0, 0.0};
+      for (std::size_t l = 0; l < laws.size(); ++l) {
+        cs.batch.hist = cs.law_hist[l].data();
+        energy_before(cs, n);
+        laws[l].law->compute(cs.batch);
+        law_energy(K, cs, l, n, u_run);
+      }
+      for (unsigned t = 0; t < kEnergyTerms; ++t)
+        for (std::size_t k = 0; k < n; ++k) energy->Ut[t] += cs.e_u[t][k];
     }
 #if WETDEM_AVX512
     if (K.vector_path)

@@ -8,6 +8,7 @@
 #pragma once
 
 #include <cstddef>
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -16,6 +17,13 @@
 
 namespace wetdem {
 namespace detail {
+/// What the force loop keeps of one chunk of the store for the energy
+/// budget: per law l, its work over the step and its stored energy, of its
+/// normal force at 2l, of the rest (tangential force and moments) at 2l + 1.
+struct EnergyChunk {
+  std::vector<double> W, U;
+  std::array<double, kEnergyTerms> Ut{};
+};
 /// What the force loop keeps of one chunk of the store.
 struct ChunkResult {
   Sym3 virial{};
@@ -57,7 +65,18 @@ struct Kernel {
   // in a team (many are in the other core's cache) or when the copies exceed
   // what one core's L2 holds
   bool prefetch;
+  // energy budget: the first of its store columns (kEnergyColumns per law), or kNoEnergy;
+  // whether this evaluation ends an integrator step (its work is accounted)
+  std::size_t energy_col;
+  bool energy_step;
 };
+
+/// Kernel::energy_col when the budget is off.
+inline constexpr std::size_t kNoEnergy = ~std::size_t(0);
+/// Store columns of the energy budget per law: its last normal force on j,
+/// tangential force on j, and the sum and the difference of its torques on i
+/// and j (System::set_laws).
+inline constexpr std::size_t kEnergyColumns = 12;
 
 /// Per-thread buffers: one chunk, then one batch.  The batch arrays written
 /// by the compaction, and those the vector path reads whole vectors of, have
@@ -90,6 +109,11 @@ struct ChunkScratch {
   std::vector<HistColumn> hist;
   std::vector<std::vector<double*>> law_hist;
   ContactBatch batch;
+  // -- energy budget (used only when it is on) --
+  alignas(64) double e_u[kEnergyTerms][kChunk];  // ContactBatch::energy
+  double* e_ptr[kEnergyTerms];
+  alignas(64) double e_before[7][kChunk];        // fn, ft, m before a law
+  detail::EnergyChunk* e_out = nullptr;          // the chunk's sums (evaluate_chunk)
 };
 
 /// Packed copies of the grains' positions and kinematics (Kernel::pos, kin).
@@ -117,9 +141,11 @@ inline constexpr std::uint32_t kStoreAll = 0xffffffffu;
 /// System::evaluate).  They also go into the store for the pairs that name a
 /// grain whose first pair is before `store_before` (kStoreAll: every pair; 0:
 /// none), the pairs out of reach with zeros; the portable path stores every
-/// pair when store_before > 0.
+/// pair when store_before > 0.  With the energy budget on (Kernel::energy_col),
+/// `energy` gets each law's work and stored energy over the chunk.
 void evaluate_chunk(const Kernel& K, const std::vector<LawSlot>& laws, ChunkScratch& cs, std::size_t chunk,
-                    detail::ChunkResult& out, const GrainSums& sums, std::uint32_t store_before);
+                    detail::ChunkResult& out, const GrainSums& sums, std::uint32_t store_before,
+                    detail::EnergyChunk* energy = nullptr);
 
 /// Whether the AVX-512 phases were compiled in (the build machine has AVX-512).
 bool vector_path_compiled();

@@ -86,10 +86,31 @@ void System::set_laws(std::vector<LawSlot> laws) {
       I.column_odd_.push_back(col.odd);
     }
   }
+  // the energy budget's: each law's last normal and tangential forces on j
+  // (odd under i <-> j), the sum (even) and difference (odd) of its torques
+  // on i and j (pair_pipeline.cpp, law_energy)
+  I.energy_col_ = contacts.n_columns();
+  if (I.energy_on_)
+    for (const std::string& prefix : seen)
+      for (const char* c : {"FN_x", "FN_y", "FN_z", "FT_x", "FT_y", "FT_z", "Ts_x", "Ts_y", "Ts_z", "Td_x", "Td_y",
+                            "Td_z"}) {
+        contacts.add_column("energy." + prefix + "." + c);
+        I.column_odd_.push_back(c[1] != 's');
+      }
+  I.energy = EnergyBudget{};
   I.laws_ = std::move(laws);
   neighbours.range = list_range();
   neighbours.valid = false;
 }
+
+void System::set_energy_budget(bool on) {
+  impl_->energy_on_ = on;
+  set_laws(impl_->laws_);
+}
+
+bool System::energy_budget() const { return impl_->energy_on_; }
+const EnergyBudget& System::energy() const { return impl_->energy; }
+void System::restore_energy(const std::vector<double>& saved) { impl_->energy.load(saved); }
 
 double System::list_range() const {
   // The automatic time step evaluates pairs up to skin/4 apart when they

@@ -36,6 +36,12 @@ struct System::Impl {
   Sym3 virial_{};
   InteractionCounts counts_{};
   double max_k_over_m_ = 0.0;
+  // -- energy budget (energy.cpp) --
+  bool energy_on_ = false;
+  bool stepping_ = false;       // the evaluation is an integrator's step (compute_forces(StepHooks&))
+  std::size_t energy_col_ = 0;  // the first of its store columns
+  std::vector<detail::EnergyChunk> energy_chunks_;  // per chunk, combined in chunk order
+  EnergyBudget energy;
 };
 
 }  // namespace wetdem

@@ -20,6 +20,7 @@ struct System::Scratch : pipeline::ChunkScratch {
     b.wrx = wrx; b.wry = wry; b.wrz = wrz; b.wmx = wmx; b.wmy = wmy; b.wmz = wmz;
     b.fn_elastic = fn_elastic; b.kn = kn; b.k_step = k_step; b.fn = fn; b.ftx = ftx; b.fty = fty; b.ftz = ftz;
     b.mx = mx; b.my = my; b.mz = mz; b.flags = flags;
+    for (unsigned t = 0; t < kEnergyTerms; ++t) e_ptr[t] = e_u[t];
   }
   /// A thread's own force and torque sums of the grains (in a team of
   /// threads; sized when the number of grains changes, not per step).

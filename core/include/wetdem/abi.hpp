@@ -12,7 +12,7 @@
 #pragma once
 #include <cstdint>
 
-#define WETDEM_ABI_VERSION 6u  // 2: HistoryColumn::odd; 3: Protocol::validate(), batch-local history hist[c][k], aligned batch arrays, 64-bit flags; 4: ContactBatch::k_step, inv_mstar, hdot; 5: System::store_pair_forces (the layout of System); 6: System::Impl, StepHooks instead of the fused Verlet calls, protocol hooks (the driver owns the loop), StateRecord states, ContactLaw::scales() and scale(LawScale), ParamSpec::optional
+#define WETDEM_ABI_VERSION 7u  // 2: HistoryColumn::odd; 3: Protocol::validate(), batch-local history hist[c][k], aligned batch arrays, 64-bit flags; 4: ContactBatch::k_step, inv_mstar, hdot; 5: System::store_pair_forces (the layout of System); 6: System::Impl, StepHooks instead of the fused Verlet calls, protocol hooks (the driver owns the loop), StateRecord states, ContactLaw::scales() and scale(LawScale), ParamSpec::optional; 7: ContactBatch::energy (the energy budget)
 
 #if defined(_WIN32)
 #define WETDEM_EXPORT __declspec(dllexport)

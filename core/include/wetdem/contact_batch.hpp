@@ -44,6 +44,15 @@ enum ContactFlag : std::uint8_t {
   kRolling = 1u << 4,   ///< law: the rolling/pivoting moment is at its threshold
 };
 
+/// Terms of the stored energy a law reports (ContactBatch::energy, ABI 6).
+enum EnergyTerm : unsigned {
+  kEnergyNormal = 0,      ///< elastic normal energy (J)
+  kEnergyTangential = 1,  ///< elastic tangential energy (J)
+  kEnergyRolling = 2,     ///< elastic rolling and pivoting energy (J)
+  kEnergyCapillary = 3,   ///< capillary potential energy (J)
+  kEnergyTerms = 4,
+};
+
 /// Largest number of pairs in one batch.
 inline constexpr std::size_t kMaxBatch = 128;
 /// Alignment (bytes) of every array of a batch.
@@ -128,6 +137,15 @@ struct ContactBatch {
   /// handle 64 pairs per iteration and leave the rest of a batch of ~80 pairs
   /// to scalar code; with a word it keeps the width of a double (8 pairs).
   std::uint64_t* flags = nullptr;
+
+  // -- energy budget (ABI 6): nullptr unless the run asks for it --
+  /// energy[t][k]: stored energy of term t (EnergyTerm) of pair k (J) after
+  /// this step, zeroed by the kernel before the first law; a law that stores
+  /// energy adds its own, in a loop of its own behind one test of this
+  /// pointer per batch (so that it costs nothing when off).  The kernel
+  /// measures each law's work on the grains itself; what a law's work does
+  /// not store, it dissipated (docs/energy.md).
+  double* const* energy = nullptr;
 };
 
 }  // namespace wetdem

@@ -32,6 +32,7 @@
 #include "wetdem/cell.hpp"
 #include "wetdem/contact_law.hpp"
 #include "wetdem/contact_store.hpp"
+#include "wetdem/energy.hpp"
 #include "wetdem/neighbour.hpp"
 #include "wetdem/particles.hpp"
 
@@ -223,7 +224,22 @@ class System {
   /// Interactions (contacts and distant menisci) per grain, from the last evaluation.
   std::vector<int> coordination() const;
 
+  // -- energy budget (wetdem/energy.hpp, docs/energy.md) --
+  /// Turns the budget on or off.  Declares (or removes) the kernel's per-pair
+  /// columns of it (each law's last force and torques), which resets the
+  /// contact store: call it after set_laws, before the first force evaluation.
+  void set_energy_budget(bool on);
+  bool energy_budget() const;
+  /// The budget after the last step; valid after the first evaluation with it on.
+  const EnergyBudget& energy() const;
+  /// Starts the budget's sums from the current state (W_ext, D = 0, E_start =
+  /// K + U now); protocols call it where a table's budget starts.
+  void reset_energy_budget();
+
   // -- checkpoint support --
+  /// Restores the energy budget saved with the state (EnergyBudget::save);
+  /// throws std::invalid_argument on a vector of the wrong size.
+  void restore_energy(const std::vector<double>& saved);
   /// Restores the results of the force evaluation saved with the state.
   void restore_results(const Sym3& virial, const InteractionCounts& counts, double max_k_over_m);
   /// Rebuilds the derived per-grain pair indices after the store was loaded.
@@ -255,6 +271,12 @@ class System {
   /// Range the neighbour list covers: the laws' range, and under the
   /// automatic time step at least skin/4 (the largest closing band).
   double list_range() const;
+  /// The chunks' energy sums into the budget (energy.cpp); `step`: the
+  /// evaluation is an integrator's step, whose work and dissipation count.
+  void collect_energy(bool step);
+  /// The end of a step for the budget: kinetic energies, the external work
+  /// and the cell's dissipation over the step (energy.cpp).
+  void account_energy_step();
 
   struct Impl;  // the private state: core/src/system_impl.hpp
   std::unique_ptr<Impl> impl_;
