@@ -320,7 +320,8 @@ TEST(Determinism, VectorAndPortableForcePathsGiveTheSameBits) {
 namespace {
 
 /// A recipe with 1000 grains running long enough to be interrupted.
-fs::path long_recipe(const std::string& name, const std::string& integrator = "velocity_verlet") {
+fs::path long_recipe(const std::string& name, const std::string& integrator = "velocity_verlet",
+                     bool energy_budget = false) {
   const fs::path d = test::fresh_dir(name);
   std::string csv = "id,x,y,z,diameter\n";
   Rng rng(3);
@@ -338,7 +339,7 @@ fs::path long_recipe(const std::string& name, const std::string& integrator = "v
   "cell": {"L": [10, 10, 10], "mass_factor": 0.1},
   "contact_laws": [{"law": "linear", "K_N": 1000.0, "mu": 0.3}, {"law": "viscous", "zeta": 0.05}],
   "time_step": {"fraction": 0.1, "dt_max": 0.01},
-  "output": {"checkpoint_minutes": 0.002},
+  "output": {"checkpoint_minutes": 0.002, "energy_budget": )" + (energy_budget ? "true" : "false") + R"(},
   "protocol": [{"protocol": "dynamics", "steps": 6000, "every": 10},
                {"protocol": "dynamics", "steps": 6000, "every": 10, "control": "pressure", "P": 5.0,
                 "output": "compression.csv"}]
@@ -366,8 +367,9 @@ int wait_status(pid_t pid) {
   return st;
 }
 
-void interrupted_run_matches(int sig, const std::string& name, const std::string& integrator = "velocity_verlet") {
-  const fs::path d = long_recipe(name, integrator);
+void interrupted_run_matches(int sig, const std::string& name, const std::string& integrator = "velocity_verlet",
+                             bool energy_budget = false) {
+  const fs::path d = long_recipe(name, integrator, energy_budget);
   auto ref = test::wetdem_cli("run " + (d / "recipe.json").string() + " --out " + (d / "ref").string() + " -q");
   ASSERT_EQ(ref.status, 0) << ref.output;
   // Interrupt once the second stage has written a checkpoint and some rows
@@ -393,6 +395,9 @@ void interrupted_run_matches(int sig, const std::string& name, const std::string
   EXPECT_EQ(test::read_text(d / "cut/dynamics.csv"), test::read_text(d / "ref/dynamics.csv"));
   EXPECT_EQ(test::read_text(d / "cut/compression.csv"), test::read_text(d / "ref/compression.csv"));
   EXPECT_NE(test::read_text(d / "cut/log.txt").find("resumed from"), std::string::npos);
+  const std::string t = test::read_text(d / "ref/compression.csv");
+  EXPECT_EQ(t.substr(0, t.find('\n')).find(",rebuilds,W_ext,K_trans,") != std::string::npos, energy_budget)
+      << "the budget's columns at the end, with /output/energy_budget only";
 }
 
 }  // namespace
@@ -402,3 +407,7 @@ TEST(Determinism, StoppedRunResumesToTheSameTimeSeries) { interrupted_run_matche
 // the integrator modules' state (Gear's per-grain values, FIRE's α) goes through the checkpoint
 TEST(Determinism, KilledGearRunResumesToTheSameTimeSeries) { interrupted_run_matches(SIGKILL, "resume_gear", "gear"); }
 TEST(Determinism, KilledFireRunResumesToTheSameTimeSeries) { interrupted_run_matches(SIGKILL, "resume_fire", "fire"); }
+// the energy budget's sums and its per-pair columns go through the checkpoint
+TEST(Determinism, KilledRunWithTheEnergyBudgetResumesToTheSameTimeSeries) {
+  interrupted_run_matches(SIGKILL, "resume_energy", "velocity_verlet", true);
+}

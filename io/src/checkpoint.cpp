@@ -3,6 +3,7 @@
 
 #include <cstdio>
 #include <cstring>
+#include <stdexcept>
 
 #include "wetdem/hash.hpp"
 #include "wetdem/io/files.hpp"
@@ -263,6 +264,7 @@ void save_system(CheckpointWriter& w, const System& s) {
                                 nl.ref_L[2], nl.skin, nl.range};
   values.insert(values.end(), s.virial().begin(), s.virial().end());
   w.put("system/values", values);
+  if (s.energy_budget()) w.put("system/energy", s.energy().save());
 }
 
 namespace {
@@ -364,6 +366,15 @@ void load_system_sections(const CheckpointReader& r, System& s) {
   for (int q = 0; q < 6; ++q) v[q] = values[8 + q];
   s.restore_results(v, n, values[2]);
   s.forces_valid = sys.at("forces_valid").get<bool>();
+  if (s.energy_budget()) {
+    std::vector<double> e;
+    r.get("system/energy", e);
+    try {
+      s.restore_energy(e);
+    } catch (const std::invalid_argument& x) {
+      throw CheckpointError(r.where() + "bad system/energy section: " + x.what());
+    }
+  }
   s.rebuild_pair_indices();
 }
 

@@ -14,7 +14,9 @@
 // curve.csv columns: branch,level,P_star,P,e,phi,z,zc,zd,rattlers,kappa,
 //   steps,time,wall_s,sigma_xx,sigma_yy,sigma_zz,L1,L2,L3,dt,z_star,rattlers_star,
 //   then the fabric of the contacts and of the menisci (support/fabric.hpp:
-//   Fc_xx ... Fc_xy,Fc_q,ac,Fm_xx ... Fm_xy,Fm_q,am)
+//   Fc_xx ... Fc_xy,Fc_q,ac,Fm_xx ... Fm_xy,Fm_q,am), and with
+//   /output/energy_budget the budget of the level, from its first step to its
+//   equilibrium (docs/energy.md): W_ext,K_trans,...,E_residual
 // (e = 1/Φ − 1; z = zc + zd interactions per grain; rattlers = fraction of
 // grains without any contact or meniscus; steps and wall_s spent on the level;
 // time = simulated time since the start of the stage; z_star = contacts per
@@ -99,7 +101,7 @@ class Compress final : public Protocol {
                                        "kappa", "steps", "time", "wall_s", "sigma_xx", "sigma_yy", "sigma_zz", "L1",
                                        "L2", "L3", "dt", "z_star", "rattlers_star"};
     for (std::string& c : fabric_header()) header.push_back(std::move(c));
-    std::vector<TableSpec> t = {{output_, header}};
+    std::vector<TableSpec> t = {{output_, header, true}};
     if (!forces_.empty()) t.push_back({forces_, force_histogram_header({"branch", "level", "P_star"})});
     return t;
   }
@@ -221,6 +223,7 @@ class Compress final : public Protocol {
     level_start_step_ = s.step;
     level_wall_ = 0.0;
     level_started_ = true;
+    if (s.energy_budget()) s.reset_energy_budget();  // each row: the budget of its level
     wall0_ = level_wall_;
     pace_ = Pace();
   }

@@ -4,6 +4,8 @@
 // Table DIR/<output> (default dynamics.csv), one row every `every` steps:
 //   step,time,dt,kinetic_energy,sigma_xx,sigma_yy,sigma_zz,sigma_yz,sigma_xz,
 //   sigma_xy,pressure,contacts,distant,phi,L1,L2,L3,rebuilds
+// and, with /output/energy_budget, the budget since the stage's start
+// (docs/energy.md): W_ext,K_trans,...,E_residual
 // (stress of eq. 4, compression positive; contacts = pairs with h > 0,
 // distant = pairs held by a meniscus at D > 0).
 #include <cmath>
@@ -44,7 +46,8 @@ class Dynamics final : public Protocol {
   std::vector<TableSpec> tables() const override {
     return {{output_,
              {"step", "time", "dt", "kinetic_energy", "sigma_xx", "sigma_yy", "sigma_zz", "sigma_yz", "sigma_xz",
-              "sigma_xy", "pressure", "contacts", "distant", "phi", "L1", "L2", "L3", "rebuilds"}}};
+              "sigma_xy", "pressure", "contacts", "distant", "phi", "L1", "L2", "L3", "rebuilds"},
+             true}};
   }
 
   void begin(RunContext& ctx) override {
@@ -62,7 +65,8 @@ class Dynamics final : public Protocol {
   }
   // A check every step: a row every `every` steps.
   Verdict check(RunContext& ctx) override {
-    const System& s = ctx.system();
+    System& s = ctx.system();
+    if (s.step == start_step_ && s.energy_budget()) s.reset_energy_budget();  // the budget of the stage
     if ((s.step - start_step_) % every_ == 0) row(ctx.table(output_), s);
     return Verdict::Continue;
   }

@@ -86,6 +86,7 @@ void build_system(const Recipe& r, System& s, int threads) {
   std::vector<LawSlot> slots;
   for (std::size_t k = 0; k < r.laws.size(); ++k) slots.push_back({r.laws[k].name, r.law_objects[k], {}});
   s.set_laws(std::move(slots));
+  if (r.output.energy_budget) s.set_energy_budget(true);
 
   double mean_d = 0.0;
   for (double x : p.radius) mean_d += 2.0 * x;

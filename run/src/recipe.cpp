@@ -115,6 +115,8 @@ const ParamSpec kOutputParams[] = {
     bool_param("xyz", true, "OVITO (extended XYZ) files of every equilibrated state"),
     bool_param("lammps", false, "LAMMPS dump custom (grains) and dump local (contacts, menisci) files of every state"),
     bool_param("plots", true, "PNG plots at the end of the run (gnuplot)"),
+    bool_param("energy_budget", false,
+               "the energy budget (work, kinetic, stored, dissipated by mechanism) at the end of the stages' tables"),
 };
 
 template <std::size_t N>
@@ -381,6 +383,7 @@ Recipe parse_recipe(json j, const fs::path& base_dir, const std::vector<std::str
     r.output.xyz = o.flag("xyz");
     r.output.lammps = o.flag("lammps");
     r.output.plots = o.flag("plots");
+    r.output.energy_budget = o.flag("energy_budget");
   }
   r.resolved = std::move(j);
   return r;

@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cmath>
 #include <cstring>
 #include <functional>
 #include <set>
@@ -20,6 +21,7 @@
 #include "wetdem/io/files.hpp"
 #include "wetdem/io/plot.hpp"
 #include "wetdem/io/snapshot.hpp"
+#include "wetdem/format.hpp"
 #include "wetdem/random.hpp"
 #include "wetdem/version.hpp"
 
@@ -37,11 +39,14 @@ extern "C" void on_stop_signal(int sig) { g_stop_signal = sig; }
 /// before every checkpoint (so that the recorded size is on disk too).
 class CsvTable final : public TableOutput {
  public:
-  CsvTable(fs::path path, const std::vector<std::string>& header, bool append)
-      : path_(std::move(path)), header_(header) {
+  /// With `energy`, the energy budget's columns end the header and its values each row.
+  CsvTable(fs::path path, const std::vector<std::string>& header, bool append, const System* energy = nullptr)
+      : path_(std::move(path)), header_(header), energy_(energy) {
+    if (energy_ != nullptr)
+      for (const std::string& c : EnergyBudget::column_names()) header_.push_back(c);
     fd_ = ::open(path_.c_str(), O_WRONLY | O_CREAT | O_APPEND | (append ? 0 : O_TRUNC), 0644);
     if (fd_ < 0) throw std::runtime_error("cannot write " + path_.string() + ": " + std::strerror(errno));
-    if (!append) write_row(header);
+    if (!append) write_line(header_);
   }
   ~CsvTable() override {
     if (fd_ >= 0) ::close(fd_);
@@ -49,15 +54,10 @@ class CsvTable final : public TableOutput {
   CsvTable(const CsvTable&) = delete;
   CsvTable& operator=(const CsvTable&) = delete;
   void write_row(const std::vector<std::string>& cells) override {
-    const std::string line = csv_row(cells);
-    std::size_t done = 0;
-    while (done < line.size()) {
-      const ssize_t w = ::write(fd_, line.data() + done, line.size() - done);
-      if (w < 0 && errno == EINTR) continue;
-      if (w < 0) throw std::runtime_error("cannot write " + path_.string() + ": " + std::strerror(errno));
-      done += static_cast<std::size_t>(w);
-    }
-    if (on_row) on_row(header_, cells);
+    if (energy_ == nullptr) return write_line(cells);
+    std::vector<std::string> row = cells;
+    for (double v : energy_->energy().values()) row.push_back(std::isnan(v) ? "nan" : shortest(v));
+    write_line(row);
   }
   /// Flushes to disk; returns the size of the file.
   std::uintmax_t sync() {
@@ -68,8 +68,21 @@ class CsvTable final : public TableOutput {
   std::function<void(const std::vector<std::string>&, const std::vector<std::string>&)> on_row;  // after the header
 
  private:
+  void write_line(const std::vector<std::string>& cells) {
+    const std::string line = csv_row(cells);
+    std::size_t done = 0;
+    while (done < line.size()) {
+      const ssize_t w = ::write(fd_, line.data() + done, line.size() - done);
+      if (w < 0 && errno == EINTR) continue;
+      if (w < 0) throw std::runtime_error("cannot write " + path_.string() + ": " + std::strerror(errno));
+      done += static_cast<std::size_t>(w);
+    }
+    if (on_row) on_row(header_, cells);
+  }
+
   fs::path path_;
   std::vector<std::string> header_;
+  const System* energy_;
   int fd_ = -1;
 };
 
@@ -264,7 +277,8 @@ void Run::open_tables(const Protocol& p) {
     if (tables_.count(spec.name)) continue;  // an earlier stage's (e.g. two compress stages)
     check_table_name(spec.name);
     const bool append = resumed_sizes_.count(spec.name) > 0;
-    auto t = std::make_unique<CsvTable>(dir_ / spec.name, spec.header, append);
+    auto t = std::make_unique<CsvTable>(dir_ / spec.name, spec.header, append,
+                                        spec.energy_budget && system_.energy_budget() ? &system_ : nullptr);
     if (opt_.on_row) t->on_row = [this, name = spec.name](const auto& h, const auto& cells) { opt_.on_row(name, h, cells); };
     tables_.emplace(spec.name, std::move(t));
   }

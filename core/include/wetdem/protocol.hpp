@@ -73,6 +73,10 @@ class TableOutput {
 struct TableSpec {
   std::string name;
   std::vector<std::string> header;
+  /// With /output/energy_budget, the driver adds the budget's columns
+  /// (EnergyBudget::column_names) at the end of the header and its values
+  /// after the last step at the end of each row (docs/energy.md).
+  bool energy_budget = false;
 };
 
 /// One line of a plot: column `y` of the plot's table against its `x`; with a

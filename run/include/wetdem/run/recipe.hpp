@@ -58,6 +58,7 @@ struct OutputSpec {
   double progress_seconds = 2;
   bool vtk = true, xyz = true, plots = true;
   bool lammps = false;  ///< LAMMPS dump custom + dump local state files
+  bool energy_budget = false;  ///< the energy budget (docs/energy.md) in the protocols' tables
 };
 
 struct Recipe {
