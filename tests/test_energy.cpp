@@ -47,8 +47,21 @@ void few_grains(System& s, std::uint64_t seed) {
   s.set_energy_budget(true);
 }
 
+/// Velocity Verlet's kinetic energy at whole steps exceeds the work of the
+/// forces by (dt²/8) Σ (|F|²/m + |T|²/I), taken at the two ends
+/// (docs/energy.md): this, at the current state.
+double verlet_term(const System& s) {
+  const Particles& p = s.particles;
+  double t = 0.0;
+  for (std::size_t k = 0; k < p.size(); ++k)
+    t += (p.fx[k] * p.fx[k] + p.fy[k] * p.fy[k] + p.fz[k] * p.fz[k]) * p.inv_mass[k] +
+         (p.tx[k] * p.tx[k] + p.ty[k] * p.ty[k] + p.tz[k] * p.tz[k]) * p.inv_inertia[k];
+  return s.dt * s.dt / 8.0 * t;
+}
+
 struct Closure {
   double worst = 0.0;  // max over the run of |residual| / scale
+  double verlet = 0.0;  // worst |residual − (verlet_term at the start − at the end)| / scale
   EnergyBudget end;
 };
 
@@ -57,11 +70,14 @@ Closure run(System& s, double dt, double duration) {
   auto vv = test::make_verlet();
   s.compute_forces();
   s.reset_energy_budget();
+  const double t0 = verlet_term(s);
   Closure c;
   const long n = std::lround(duration / dt);
   for (long k = 0; k < n; ++k) {
     vv->step(s);
-    c.worst = std::max(c.worst, std::fabs(s.energy().residual()) / s.energy().scale());
+    const double r = s.energy().residual(), scale = s.energy().scale();
+    c.worst = std::max(c.worst, std::fabs(r) / scale);
+    c.verlet = std::max(c.verlet, std::fabs(r - (t0 - verlet_term(s))) / scale);
   }
   c.end = s.energy();
   return c;
@@ -184,6 +200,10 @@ TEST(Energy, BudgetClosesOverADynamicRunAtSecondOrderInDt) {
   EXPECT_EQ(e.W_external, 0.0);  // fixed cell
   EXPECT_LT(c1.worst, 1e-6);
   EXPECT_LT(c2.worst, c1.worst / 3.0) << "second order: halving dt divides the residual by about 4";
+  // and that residual is Verlet's own, to rounding: nothing leaks from the accounting
+  std::printf("residual beyond Verlet's end terms / scale: dt %.2g, dt/2 %.2g\n", c1.verlet, c2.verlet);
+  EXPECT_LT(c1.verlet, 1e-11);
+  EXPECT_LT(c2.verlet, 1e-11);
   EXPECT_LT(std::fabs(c2.end.D[kDissipationNumerical]), std::fabs(e.D[kDissipationNumerical]) / 3.0);
 }
 
@@ -199,4 +219,32 @@ TEST(Energy, KeepingTheBudgetChangesNoTrajectory) {
     EXPECT_EQ(a.particles.vy[k], b.particles.vy[k]);
     EXPECT_EQ(a.particles.wz[k], b.particles.wz[k]);
   }
+}
+
+TEST(Energy, BudgetIsTheSameBitsForOneAndTwoThreads) {
+  // 400 grains, many chunks of the store: the chunks' sums are combined in chunk order.
+  auto make = [](System& s, int threads) {
+    auto g = test::random_grains(400, 9.0, 0.45, 0.55, 11, /*allow_overlap=*/false);
+    Rng rng(12);
+    for (auto& q : g) q.v = {0.3 * rng.normal(), 0.3 * rng.normal(), 0.3 * rng.normal()};
+    test::setup(s, {9.0, 9.0, 9.0}, g,
+                {{"hertz", {{"E", 1e5}, {"nu", 0.3}}},
+                 {"mindlin", {{"nu", 0.3}, {"mu", 0.3}}},
+                 {"viscous", {{"zeta", 0.2}}},
+                 {"capillary_maugis", {{"V_m", 2e-3}, {"gamma", 0.1}}}},
+                1.0, 0.2);
+    s.set_energy_budget(true);
+    s.threads = threads;
+  };
+  System a, b;
+  make(a, 1);
+  make(b, 2);
+  run(a, 2e-4, 0.04);
+  run(b, 2e-4, 0.04);
+  std::printf("pairs %zu, touching %zu, distant %zu\n", a.contacts.size(), a.counts().touching, a.counts().distant);
+  ASSERT_GT(a.contacts.size(), 2 * 128u) << "several chunks";
+  const std::vector<double> x = a.energy().values(), y = b.energy().values();
+  for (std::size_t k = 0; k < x.size(); ++k)
+    EXPECT_EQ(x[k], y[k]) << EnergyBudget::column_names()[k];
+  EXPECT_GT(a.energy().D[kDissipationDamping], 0.0);
 }
