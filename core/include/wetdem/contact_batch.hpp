@@ -44,7 +44,7 @@ enum ContactFlag : std::uint8_t {
   kRolling = 1u << 4,   ///< law: the rolling/pivoting moment is at its threshold
 };
 
-/// Terms of the stored energy a law reports (ContactBatch::energy, ABI 6).
+/// Terms of the stored energy a law reports (ContactBatch::energy, ABI 7).
 enum EnergyTerm : unsigned {
   kEnergyNormal = 0,      ///< elastic normal energy (J)
   kEnergyTangential = 1,  ///< elastic tangential energy (J)
@@ -138,7 +138,7 @@ struct ContactBatch {
   /// to scalar code; with a word it keeps the width of a double (8 pairs).
   std::uint64_t* flags = nullptr;
 
-  // -- energy budget (ABI 6): nullptr unless the run asks for it --
+  // -- energy budget (ABI 7): nullptr unless the run asks for it --
   /// energy[t][k]: stored energy of term t (EnergyTerm) of pair k (J) after
   /// this step, zeroed by the kernel before the first law; a law that stores
   /// energy adds its own, in a loop of its own behind one test of this
