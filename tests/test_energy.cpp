@@ -65,9 +65,9 @@ struct Closure {
   EnergyBudget end;
 };
 
-Closure run(System& s, double dt, double duration) {
+Closure run(System& s, double dt, double duration, const std::string& integrator = "velocity_verlet") {
   s.dt = dt;
-  auto vv = test::make_verlet();
+  auto vv = test::make_integrator(integrator);
   s.compute_forces();
   s.reset_energy_budget();
   const double t0 = verlet_term(s);
@@ -247,4 +247,20 @@ TEST(Energy, BudgetIsTheSameBitsForOneAndTwoThreads) {
   for (std::size_t k = 0; k < x.size(); ++k)
     EXPECT_EQ(x[k], y[k]) << EnergyBudget::column_names()[k];
   EXPECT_GT(a.energy().D[kDissipationDamping], 0.0);
+}
+
+TEST(Energy, GearKeepsTheBudgetToItsOwnAccuracy) {
+  // Gear evaluates the forces with the velocities predicted at t + dt, not
+  // at mid-step: the laws' work is measured to first order in dt per step.
+  const double dt = 4e-5, duration = 2.0;
+  System a, b;
+  few_grains(a, 3);
+  few_grains(b, 3);
+  const Closure c1 = run(a, dt, duration, "gear");
+  const Closure c2 = run(b, dt / 2, duration, "gear");
+  std::printf("gear: residual (max over the run / scale): dt %.3g, dt/2 %.3g, order %.2f\n", c1.worst, c2.worst,
+              std::log2(c1.worst / c2.worst));
+  EXPECT_LT(c1.worst, 2e-3);
+  EXPECT_GT(c1.worst / c2.worst, 1.6) << "first order";
+  EXPECT_LT(c1.worst / c2.worst, 2.5) << "first order";
 }
