@@ -9,6 +9,7 @@
 // 100th step only, as the compress protocol does (its default check_every).
 // "Integrator": the HMV case with each integrator (0 velocity_verlet, 1 gear,
 // 2 fire quenching at every step).
+// "EnergyBudget": the Reference case with the energy budget on (docs/energy.md).
 //
 //   build/bin/bench_step --benchmark_counters_tabular=true
 #include <benchmark/benchmark.h>
@@ -20,9 +21,10 @@ namespace {
 using namespace wetdem;
 
 void run_steps(benchmark::State& state, const bench::Composition& laws, int replicate, int threads, bool store,
-               std::unique_ptr<Integrator> integrator = bench::make_verlet()) {
+               std::unique_ptr<Integrator> integrator = bench::make_verlet(), bool energy = false) {
   System s;
   bench::load_dense_packing(s, laws, replicate);
+  if (energy) s.set_energy_budget(true);
   s.threads = threads;
   for (int k = 0; k < 300; ++k) integrator->step(s);  // warm-up: first rebuild and sort, history formed
   const long rebuilds0 = s.neighbours.rebuilds();
@@ -58,6 +60,10 @@ void BM_Step_Integrator(benchmark::State& st) {
             bench::make_integrator(names[st.range(0)], params));
 }
 
+void BM_Step_EnergyBudget(benchmark::State& st) {
+  run_steps(st, bench::reference_composition(), 1, static_cast<int>(st.range(0)), false, bench::make_verlet(), true);
+}
+
 BENCHMARK(BM_Step_Linear)->ArgName("store")->Arg(0)->Unit(benchmark::kMicrosecond)->MinTime(2.0)->UseRealTime();
 // args: replication per axis (1: N = 4000, 2: N = 32000), threads, store
 BENCHMARK(BM_Step_HertzMindlinViscous)
@@ -68,6 +74,8 @@ BENCHMARK(BM_Step_Reference)
     ->ArgNames({"rep", "threads", "store"})
     ->Args({1, 1, 0})->Args({1, 2, 0})->Args({1, 1, 1})
     ->Unit(benchmark::kMicrosecond)->MinTime(2.0)->UseRealTime();
+// args: threads; Reference, N = 4000, store 0
+BENCHMARK(BM_Step_EnergyBudget)->ArgName("threads")->Arg(1)->Arg(2)->Unit(benchmark::kMicrosecond)->MinTime(2.0)->UseRealTime();
 // args: integrator (0 velocity_verlet, 1 gear, 2 fire), threads; HMV, N = 4000, store 0
 BENCHMARK(BM_Step_Integrator)
     ->ArgNames({"integrator", "threads"})
