@@ -1,6 +1,7 @@
 // wetdem/energy.hpp — the energy budget of a run (docs/energy.md).
 //
-// When System::set_energy_budget(true), every step accounts for
+// When System::set_energy_budget(true), every step (an evaluation with an
+// integrator's hooks, System::compute_forces(StepHooks&)) accounts for
 //   W_ext = the work of the external stress on the cell (−P dΩ on the stress
 //           axes, −σ_αα Ω/L_α dL_α on the strain-rate axes; > 0 when it
 //           compresses the sample),
@@ -10,9 +11,10 @@
 //   U     = the energy stored in the pairs, as the laws report it
 //           (ContactBatch::energy: normal, tangential, rolling, capillary),
 //   D     = the energy dissipated, by mechanism: each law's work on the grains,
-//           measured by the kernel over each step exactly as the integrator
-//           moves them (the trapezoid of the law's force and torques over the
-//           step's displacements and rotations), minus the change of the
+//           measured by the kernel over each step (the trapezoid of the law's
+//           force and torques over dt times the velocities the evaluation
+//           sees: the step's displacements and rotations under velocity
+//           Verlet, to first order under Gear), minus the change of the
 //           energy the law stores, is the law's dissipation, and goes to the
 //           term of its role (dissipation_term); a purely elastic law's is
 //           the integration error (numerical).
