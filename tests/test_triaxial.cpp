@@ -245,7 +245,7 @@ TEST(TriaxialShear, KilledShearResumesToTheSameTable) {
             {"contact_laws", json::array()},
             {"time_step", {{"fraction", 0.2}, {"dt_max", 1e-6}}},
             {"scales", {{"a", kA}}},
-            {"output", {{"checkpoint_minutes", 0.002}, {"vtk", false}, {"xyz", false}, {"plots", false}}},
+            {"output", {{"checkpoint_minutes", 0.0002}, {"vtk", false}, {"xyz", false}, {"plots", false}}},
             {"protocol",
              {{{"protocol", "prepare_gas"}, {"phi0", 0.55}},
               with(kLoose, {{"protocol", "compress"}, {"P_star_min", 1.0}, {"P_star_max", 1.0}, {"unload", false}}),
