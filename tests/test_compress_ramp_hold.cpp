@@ -271,6 +271,7 @@ void stopped_ladder_resumes(const json& params, const std::string& when) {
   h2.tables.at("curve.csv").rows.assign(h.tables.at("curve.csv").rows.begin(),
                                         h.tables.at("curve.csv").rows.begin() + static_cast<long>(h.rows));
   io::LoopPosition pos2 = h.pos;
+  pos2.begun = false;  // as a checkpoint carries it: the resumed stage begins again
   h2.run(*p2, pos2);
   EXPECT_EQ(rows_without_wall(h2.tables.at("curve.csv")), ref.rows) << "stopped at: " << h.status;
 }

@@ -268,7 +268,7 @@ TEST(RunFolder, AStopBetweenTheChecksOfASteppedRunCheckpointsWhereItStands) {
     return meta;
   };
   const nlohmann::json ma = physics(a.get_json("meta")), mb = physics(b.get_json("meta"));
-  EXPECT_EQ(ma.at("stage_state").at(0).size(), 7u);
+  EXPECT_EQ(ma.at("stage_state").at(0).size(), 10u);
   for (const char* k : {"loop", "stage", "stage_state", "integrator"}) EXPECT_EQ(ma.at(k), mb.at(k)) << k;
   EXPECT_HAS(test::read_text(d / "cut/log.txt"), "stopped on request at step 705");
 }
