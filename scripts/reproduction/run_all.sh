@@ -35,7 +35,7 @@ failed=()
 for s in table1_phi0 table1_V0 table1_Vm rolling_damped rolling_none_damped rolling_none rolling; do
   "$wetdem" sweep "recipes/sweeps/n300/$s.json" --out "$runs/n300_$s" -j "$jobs" || failed+=("n300_$s")
 done
-for s in reference_seeds reference_seeds_dt reference_seeds_f02 table1_phi0 table1_V0 table1_Vm rolling rolling_none finite_size; do
+for s in reference_seeds reference_seeds_dt reference_seeds_f02 agitation_convention table1_phi0 table1_V0 table1_Vm rolling rolling_none finite_size; do
   "$wetdem" sweep "recipes/sweeps/$s.json" --out "$runs/$s" -j "$jobs" || failed+=("$s")
 done
 # Fig. 2(b): the cohesionless cycle at N = 300 (about a minute on one thread).
