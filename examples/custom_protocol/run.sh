@@ -27,6 +27,7 @@ echo "== installing $build_tree into $prefix"
 cmake --install "$build_tree" --prefix "$prefix" > "$tmp/install.log"
 
 echo "== building the example against $prefix"
+rm -rf "$here/build"  # a build of an earlier run would keep that run's wetdem (its cached wetdem_DIR)
 cmake -S "$here" -B "$here/build" -DCMAKE_PREFIX_PATH="$prefix" > "$tmp/configure.log"
 cmake --build "$here/build" > "$tmp/build.log"
 test -f "$here/build/wetdem_protocol_relax.so"
