@@ -12,6 +12,7 @@
 #include <cmath>
 #include <algorithm>
 #include <filesystem>
+#include <iostream>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -22,6 +23,8 @@
 #include "memory_context.hpp"
 #include "support/fabric.hpp"
 #include "test_support.hpp"
+#include "wetdem/energy.hpp"
+#include "wetdem/io/csv.hpp"
 #include "wetdem/io/checkpoint.hpp"
 #include "wetdem/random.hpp"
 
@@ -237,8 +240,9 @@ std::string without_column(const std::string& text, int skip) {
   return out;
 }
 
-TEST(TriaxialShear, KilledShearResumesToTheSameTable) {
-  const fs::path d = test::fresh_dir("triaxial_resume");
+/// 60 wet grains grown at phi0 = 0.55, one compress level at P* = 1, then a
+/// fast shear (I = 0.02) to eps_a = 0.2 with a row every 0.002.
+json small_wet_shear() {
   json r = {{"seed", 5},
             {"particles", {{"count", 60}, {"diameter", {{"distribution", "uniform"}, {"min", 0.8 * kA}, {"max", 1.2 * kA}}},
                            {"density", 2500}}},
@@ -252,6 +256,12 @@ TEST(TriaxialShear, KilledShearResumesToTheSameTable) {
               with(kLoose, {{"protocol", "triaxial_shear"}, {"P_star", 1.0}, {"I", 0.02}, {"max_strain", 0.2},
                             {"every", 0.002}})}}};
   for (const auto& [name, params] : wet_laws(0.3)) r["contact_laws"].push_back(with(params, {{"law", name}}));
+  return r;
+}
+
+TEST(TriaxialShear, KilledShearResumesToTheSameTable) {
+  const fs::path d = test::fresh_dir("triaxial_resume");
+  const json r = small_wet_shear();
   test::write_text(d / "shear.json", r.dump(2));
   auto ref = test::wetdem_cli("run " + (d / "shear.json").string() + " --out " + (d / "ref").string() + " -q");
   ASSERT_EQ(ref.status, 0) << ref.output;
@@ -310,6 +320,43 @@ TEST(TriaxialShear, KilledShearResumesToTheSameTable) {
             without_column(test::read_text(d / "ref/curve.csv"), 13));
   const std::string summary = test::read_text(d / "ref/triaxial_summary.csv");
   EXPECT_EQ(std::count(summary.begin(), summary.end(), '\n'), 2) << summary;
+}
+
+
+// With /output/energy_budget each row of triaxial.csv ends with the budget of
+// its strain increment (the first row: zeros), and the budget closes there.
+TEST(TriaxialShear, EachRowHoldsTheEnergyBudgetOfItsIncrement) {
+  const fs::path d = test::fresh_dir("triaxial_energy");
+  json r = small_wet_shear();
+  r["output"]["energy_budget"] = true;
+  test::write_text(d / "shear.json", r.dump(2));
+  auto run = test::wetdem_cli("run " + (d / "shear.json").string() + " --out " + (d / "out").string() + " -q");
+  ASSERT_EQ(run.status, 0) << run.output;
+  const io::CsvData t = io::read_csv(d / "out/triaxial.csv");
+  const std::vector<std::string>& names = EnergyBudget::column_names();
+  const long w = t.column("W_ext"), res = t.column("E_residual"), ea = t.column("eps_a");
+  ASSERT_GE(w, 0);
+  ASSERT_EQ(res, static_cast<long>(t.header.size()) - 1) << "the budget ends the row";
+  ASSERT_EQ(t.header.size() - names.size(), static_cast<std::size_t>(w));
+  ASSERT_GE(t.rows.size(), 50u);
+  // the first row: no work nor dissipation yet (the state terms are the energies of the state)
+  for (std::size_t k = 0; k < names.size(); ++k)
+    if (names[k] == "W_ext" || names[k][0] == 'D' || names[k] == "E_residual")
+      EXPECT_EQ(std::stod(t.rows[0][w + k]), 0.0) << names[k];
+  double work = 0, worst = 0;
+  for (std::size_t i = 1; i < t.rows.size(); ++i) {
+    const double W = std::stod(t.rows[i][w]);
+    double flows = std::abs(W);  // what went in and out over the increment
+    for (std::size_t k = 0; k < names.size(); ++k)
+      if (names[k][0] == 'D') flows += std::abs(std::stod(t.rows[i][w + k]));
+    ASSERT_GT(flows, 0) << "row " << i << " has no budget";
+    worst = std::max(worst, std::abs(std::stod(t.rows[i][res])) / flows);
+    work += W;
+  }
+  EXPECT_GT(work, 0) << "the shear works on the sample";
+  EXPECT_LT(worst, 1e-4) << "worst |E_residual| of an increment over its work and dissipation";
+  std::cout << "worst relative residual of an increment: " << worst << ", rows " << t.rows.size()
+            << ", eps_a to " << t.rows.back()[ea] << "\n";
 }
 
 }  // namespace

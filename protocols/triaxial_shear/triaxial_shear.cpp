@@ -13,7 +13,9 @@
 // DIR/<output> (triaxial.csv), one row at the start and one each time ε_a
 // passes a multiple of `every`: eps_a,eps_v,q,p,q_over_p,p_star,q_star,e,phi,
 // z,zc,zd,I,kinetic_energy,step,time,dt,sigma_xx,sigma_yy,sigma_zz, then the
-// fabric columns of support/fabric.hpp (Fc_*, Fc_q, ac, Fm_*, Fm_q, am).
+// fabric columns of support/fabric.hpp (Fc_*, Fc_q, ac, Fm_*, Fm_q, am), and,
+// with /output/energy_budget, the budget of the increment since the previous
+// row (docs/energy.md; zero in the first row).
 // I = ε̇_q a sqrt(ρ/p) is the inertial number reached over the increment
 // (ε̇_q from the edges' actual change, p measured).  DIR/<forces>: the
 // distribution of the contact normal forces at each row (fabric.hpp).
@@ -110,7 +112,7 @@ class TriaxialShear final : public Protocol {
   }
 
   std::vector<TableSpec> tables() const override {
-    std::vector<TableSpec> t = {{output_, header()}, {summary_, summary_header()}};
+    std::vector<TableSpec> t = {{output_, header(), true}, {summary_, summary_header()}};
     if (!forces_.empty()) t.push_back({forces_, force_histogram_header({"row", "eps_a"})});
     return t;
   }
@@ -272,7 +274,7 @@ class TriaxialShear final : public Protocol {
     return h;
   }
 
-  void write_row(RunContext& ctx, const System& s, const Scales& sc) {
+  void write_row(RunContext& ctx, System& s, const Scales& sc) {
     TableOutput& t = ctx.table(output_);
     TableOutput* f = forces_.empty() ? nullptr : &ctx.table(forces_);
     const Sym3 sig = s.stress();
@@ -292,7 +294,9 @@ class TriaxialShear final : public Protocol {
                                     num(2.0 * n.distant / N), num(I), num(s.kinetic_energy()), num(s.step),
                                     num(s.time - t0_), num(s.dt), num(sig[0]), num(sig[1]), num(sig[2])};
     for (std::string& x : fabric_cells(fab)) row.push_back(std::move(x));
+    if (rows_.empty() && s.energy_budget()) s.reset_energy_budget();  // the first row: the shear's start
     t.write_row(row);
+    if (s.energy_budget()) s.reset_energy_budget();  // the next row: the budget of its increment
     if (f) write_force_histogram(*f, {num(rows_.size()), num(ea)}, force_histogram(s));
     rows_.push_back({ea, q / p, ps, qs, 1 / phi - 1, 2.0 * (n.touching + n.distant) / N, fab.contacts.anisotropy(), I});
   }
