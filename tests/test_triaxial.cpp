@@ -284,7 +284,7 @@ TEST(TriaxialShear, KilledShearResumesToTheSameTable) {
     std::error_code ec;
     if (!rows) {
       const std::string c = fs::exists(table) ? test::read_text(table) : "";
-      rows = std::count(c.begin(), c.end(), '\n') >= 10;
+      rows = std::count(c.begin(), c.end(), '\n') >= 11;  // the header and 10 rows
       if (rows) seen = fs::last_write_time(ck, ec);
     } else if (fs::last_write_time(ck, ec) != seen) {
       break;
@@ -312,7 +312,7 @@ TEST(TriaxialShear, KilledShearResumesToTheSameTable) {
     row_steps.push_back(std::stol(cell));
   }
   ASSERT_GE(row_steps.size(), 11u);
-  EXPECT_GT(resumed, row_steps[9]) << "resumed from the start of the shear, not within it";
+  EXPECT_GE(resumed, row_steps[9]) << "resumed before the 10th row of the shear";
   for (const char* f : {"triaxial.csv", "triaxial_summary.csv", "triaxial_forces.csv"})
     EXPECT_EQ(test::read_text(d / "cut" / f), test::read_text(d / "ref" / f)) << f;
   // the compression level before it (wall_s, column 14, depends on the machine)
