@@ -158,14 +158,15 @@ def plot_all(runs, out):
         if not have(f):
             continue
         rows = tables.read_rows(f)
-        for kind, text in (("stats", tables.stats(rows, group)), ("fit", tables.group_fit(rows, group))):
+        stats_text = tables.stats(rows, group)
+        for kind, text in (("stats", stats_text), ("fit", tables.group_fit(rows, group))):
             _write(os.path.join(out, f"{name}_{kind}.csv"), text)
             written.append(os.path.join(out, f"{name}_{kind}.csv"))
-        st = tables.parse_csv_text(tables.stats(rows, group))
+        st = tables.parse_csv_text(stats_text)
         arms = [(labels.get(v, f"{group} = {v}"), [r for r in st if r["group"] == v])
                 for v in dict.fromkeys(r["group"] for r in st)]
         base = os.path.join(out, "reference_seeds_f02_stats.csv")
-        written += figures.hypothesis_figure(out, os.path.join(out, name), title, arms,
+        written += figures.hypothesis_figure(os.path.join(out, name), title, arms,
                                              tables.read_rows(base) if os.path.exists(base) else None)
 
     # Figs. 2 and 3

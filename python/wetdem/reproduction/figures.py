@@ -196,7 +196,7 @@ def sweep_figures(curves, prefix, title, paper=()):
     return [prefix + "_e.png", prefix + "_zczd.png", prefix + "_summary.csv"]
 
 
-def hypothesis_figure(out, prefix, title, groups, baseline=None):
+def hypothesis_figure(prefix, title, groups, baseline=None):
     """A hypothesis of docs/reproduction.md's plan: e (loading, mean +- s.d. of the samples) of each
     arm [(label, statistics rows of that arm)], the five reference samples (statistics rows) if
     given, and the paper's Fig. 2 line.  Returns the files written."""
