@@ -50,7 +50,67 @@ def runs(work, cli_run):
                 for row in rows:
                     f.write(f'"V0_over_V_star={v0},seed={k}",{v0},{k},' + ",".join(
                         repr(float(row[h]) * sc + shift) if h == "e" else row[h] for h in head) + "\n")
+    # the loading hypotheses' control, an arm of two named variants and an arm of one
+    base = r / "loading_baseline"
+    base.mkdir()
+    with open(base / "results.csv", "w") as f:
+        f.write("variant,seed," + ",".join(head) + "\n")
+        for k, sc in enumerate(SCALES, 1):
+            for row in rows:
+                f.write(f'"seed={k}",{k},' + ",".join(repr(float(row[h]) * sc) if h == "e" else row[h]
+                                                      for h in head) + "\n")
+    for name, arms in (("loading_tolerances", (("tol=strict", SHIFTS[0]), ("tol=loose", SHIFTS[1]))),
+                       ("loading_ramp", ((None, SHIFTS[2]),))):
+        (r / name).mkdir()
+        with open(r / name / "results.csv", "w") as f:
+            f.write("variant," + ("variant_set," if arms[0][0] else "") + "seed," + ",".join(head) + "\n")
+            for arm, shift in arms:
+                for k, sc in enumerate(SCALES, 1):
+                    for row in rows:
+                        cells = [repr(float(row[h]) * sc + shift(k, float(row["P_star"]))) if h == "e" else row[h]
+                                 for h in head]
+                        v = f"{arm},seed={k}" if arm else f"seed={k}"
+                        f.write(f'"{v}",' + (f"{arm}," if arm else "") + f"{k}," + ",".join(cells) + "\n")
     return r, rows
+
+
+# e(arm) - e(control) of sample k at P*: a constant, a shift growing with the sample, a tilt in log10 P*
+SHIFTS = (lambda k, p: -0.02, lambda k, p: 0.01 * k, lambda k, p: 0.03 * math.log10(p))
+
+
+def test_each_arm_is_paired_with_its_control_sample_by_sample(work, runs):
+    r, rows = runs
+    out = work / "figures_paired"
+    written = plot_all(str(r), str(out))
+    for name in ("loading_tolerances", "loading_ramp"):
+        for f in ("_e.png", "_de.png", "_paired.csv", "_stats.csv", "_fit.csv"):
+            assert str(out / (name + f)) in written, name + f
+    load = [float(x["P_star"]) for x in rows if x["branch"] == "load"]
+    tol = tables.read_rows(out / "loading_tolerances_paired.csv")
+    assert {t["arm"] for t in tol} == {"tol=strict", "tol=loose"}
+    for t in tol:
+        if t["quantity"] == "e":
+            d = np.array([SHIFTS[0 if t["arm"] == "tol=strict" else 1](k, float(t["P_star"])) for k in (1, 2, 3)])
+            assert t["n"] == "3" and float(t["difference_mean"]) == pytest.approx(d.mean(), abs=1e-9)
+            assert float(t["difference_stderr"]) == pytest.approx(d.std(ddof=1) / math.sqrt(3), abs=1e-9)
+        elif t["quantity"] in ("zc", "steps", "slope"):
+            assert float(t["difference_mean"]) == pytest.approx(0.0, abs=1e-9), t
+    assert sorted(float(t["P_star"]) for t in tol if t["quantity"] == "e" and t["arm"] == "tol=loose") == sorted(load)
+    ramp = tables.read_rows(out / "loading_ramp_paired.csv")
+    assert {t["arm"] for t in ramp} == {"20000"}  # one arm, named by the plan's label key
+    slope = [t for t in ramp if t["quantity"] == "slope"]
+    assert len(slope) == 1 and float(slope[0]["difference_mean"]) == pytest.approx(0.03, abs=1e-6)
+    st = tables.read_rows(out / "loading_ramp_stats.csv")
+    assert [s["group"] for s in st][0] == "baseline" and {s["group"] for s in st} == {"baseline", "20000"}
+
+    # the run folders gone, the tables come back from the copies of results.csv
+    before = {f: (out / f).read_text() for f in ("loading_ramp_paired.csv", "loading_tolerances_stats.csv")}
+    empty = work / "runs_gone"
+    empty.mkdir(exist_ok=True)
+    for f in before:
+        (out / f).unlink()
+    plot_all(str(empty), str(out))
+    assert {f: (out / f).read_text() for f in before} == before
 
 
 def test_a_hypothesis_is_fitted_per_arm(work, runs):

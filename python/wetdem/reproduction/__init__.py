@@ -10,12 +10,15 @@
 scripts/reproduction/run_all.sh makes in RUNS:
   reference_4000/                      one reference cycle at N = 4000
   reference_seeds{,_dt,_f02}/          5 samples at N = 1000 (sweeps)
-  agitation_convention/                the plan's hypotheses, 5 samples per arm (sweeps)
+  agitation_convention/ loading_*/ reference_zeta_roll/
+                                       the plan's hypotheses, 5 samples per arm (sweeps);
+                                       loading_baseline/ is their control
   table1_V0/ table1_Vm/ table1_phi0/ rolling/ rolling_none/ finite_size/   (sweeps)
   n300_table1_V0/ ... n300_rolling_none/, n300_rolling{,_none}_damped/      (N = 300)
 Missing folders are skipped with a note; a sweep whose folder is missing and whose
 statistics table OUT/NAME_stats.csv is there (one sample per variant) is redrawn
-from that table, and Figs. 2 and 3 from OUT/reference_seeds_stats.csv.
+from that table, and Figs. 2 and 3 from OUT/reference_seeds_stats.csv; a hypothesis's
+sweep from the copy OUT/NAME_results.csv that each plot writes.
 """
 import os
 import sys
@@ -111,14 +114,48 @@ SWEEPS = [
     ("rolling_none_damped", "fig7_norr_damped", "Fig. 7, without RR, zeta-roll = 1e-2", "", ()),
     ("finite_size", "finite_size", "Finite size", "count", (tables.PAPER_FIG2,)),
 ]
-# The plan's hypotheses (docs/reproduction.md): (folder, grid column, title, {value: label})
+# The plan's hypotheses (docs/reproduction.md): (folder, grid column, title, {value: label}, control).
+# The control arm is a value of the grid column, or "sweep:FOLDER", a sweep without grid whose
+# samples join as the arm "baseline".  Each arm is compared with it sample by sample (NAME_paired.csv).
+BASELINE = "sweep:loading_baseline"
 HYPOTHESES = [
     ("agitation_convention", "V0_over_V_star", "Agitation convention, N = 1000, 5 samples each",
      {"0.2041": "V0/V* = 0.2041: V0 the rms speed (aggregate's convention)",
-      "0.35355": "V0/V* = 0.35355: V0 the s.d. of one component"}),
+      "0.35355": "V0/V* = 0.35355: V0 the s.d. of one component"}, "0.2041"),
+    ("loading_tolerances", "variant_set", "Equilibrium tolerances of compress, N = 1000, 5 samples each",
+     {"tol=strict": "tolerances x 0.1", "tol=loose": "tolerances x 10"}, BASELINE),
+    ("loading_mass_factor", "mass_factor", "Cell mass M_c, N = 1000, 5 samples each",
+     {"0.1": "M_c x 0.1", "10": "M_c x 10"}, BASELINE),
+    ("loading_ramp", "ramp_steps", "A pressure ramp of 20000 steps between levels, N = 1000, 5 samples each",
+     {"20000": "ramp over 20000 steps"}, BASELINE),
+    ("loading_P_star_min", "P_star_min", "The ladder started at P* = 1e-4, N = 1000, 5 samples each",
+     {"0.0001": "ladder from P* = 1e-4"}, BASELINE),
+    ("loading_creep", "hold_factor", "Each level held 10 times longer, N = 1000",
+     {"10": "levels held x 10 (e at the end of the hold)"}, BASELINE),
+    ("reference_zeta_roll", "zeta_roll", "Rolling damping during aggregation, N = 1000, 5 samples each",
+     {"1e-05": "zeta_roll = 1e-5", "0.001": "zeta_roll = 1e-3"}, BASELINE),
 ]
+BASELINE_LABEL = "baseline: the reference recipe (zeta_roll 1e-4, M_c x 1, paper's tolerances, jumps)"
 STATS = [("table1_V0", "variant_set"), ("table1_Vm", "variant_set"), ("table1_phi0", "phi0"),
          ("rolling", "variant_set"), ("rolling_none", "variant_set"), ("finite_size", "count")]
+
+
+def _results(runs, out, name, written):
+    """The rows of a sweep's results.csv from RUNS/NAME, copied to OUT/NAME_results.csv (kept in
+    git, so that the tables and figures can be redrawn once the run folders are gone), or from that
+    copy when the folder is not here; None (with a note) when neither is."""
+    f = os.path.join(runs, name, "results.csv")
+    copy = os.path.join(out, f"{name}_results.csv")
+    if os.path.exists(f):
+        with open(f) as src:
+            _write(copy, src.read())
+        written.append(copy)
+        return tables.read_rows(f)
+    if os.path.exists(copy):
+        _note(f"{os.path.join(runs, name)} is not here, drawn from {copy}")
+        return tables.read_rows(copy)
+    _note(f"skipping, no {f}")
+    return None
 
 
 def _write(path, text):
@@ -152,14 +189,24 @@ def plot_all(runs, out):
             _write(os.path.join(out, f"{name}_stats.csv"), tables.stats(tables.read_rows(f), group))
             written.append(os.path.join(out, f"{name}_stats.csv"))
 
-    # the hypotheses of the plan: statistics and fits per arm, one figure each
-    for name, group, title, labels in HYPOTHESES:
-        f = os.path.join(runs, name, "results.csv")
-        if not have(f):
+    # the hypotheses of the plan: statistics and fits per arm, each arm against the control
+    # sample by sample, two figures each
+    for name, group, title, labels, control in HYPOTHESES:
+        rows = _results(runs, out, name, written)
+        if rows is None:
             continue
-        rows = tables.read_rows(f)
+        if control.startswith("sweep:"):
+            base = _results(runs, out, control[6:], written)
+            if base is None:
+                _note(f"skipping {name}: no control {control[6:]}")
+                continue
+            for r in rows:  # a sweep of one arm has no column for it
+                r.setdefault(group, next(iter(labels)))
+            rows = [dict(r, **{group: "baseline"}) for r in base] + rows
+            control, labels = "baseline", dict(labels, baseline=BASELINE_LABEL)
         stats_text = tables.stats(rows, group)
-        for kind, text in (("stats", stats_text), ("fit", tables.group_fit(rows, group))):
+        paired_text = tables.paired(rows, group, control)
+        for kind, text in (("stats", stats_text), ("fit", tables.group_fit(rows, group)), ("paired", paired_text)):
             _write(os.path.join(out, f"{name}_{kind}.csv"), text)
             written.append(os.path.join(out, f"{name}_{kind}.csv"))
         st = tables.parse_csv_text(stats_text)
@@ -168,6 +215,11 @@ def plot_all(runs, out):
         base = os.path.join(out, "reference_seeds_f02_stats.csv")
         written += figures.hypothesis_figure(os.path.join(out, name), title, arms,
                                              tables.read_rows(base) if os.path.exists(base) else None)
+        pr = tables.parse_csv_text(paired_text)
+        written += figures.paired_figure(os.path.join(out, name), title,
+                                         [(labels.get(a, f"{group} = {a}"), [r for r in pr if r["arm"] == a])
+                                          for a in dict.fromkeys(r["arm"] for r in pr)],
+                                         labels.get(control, control))
 
     # Figs. 2 and 3
     ref_stats = os.path.join(out, "reference_seeds_stats.csv")

@@ -215,3 +215,27 @@ def hypothesis_figure(prefix, title, groups, baseline=None):
     path = prefix + "_e.png"
     _save(fig, ax, path)
     return [path]
+
+
+def paired_figure(prefix, title, arms, control_label):
+    """A hypothesis against its control, sample by sample: the mean difference of e (loading) and
+    its standard error per P* for each arm [(label, rows of tables.paired() of that arm)], with the
+    regime-II slope's difference in the legend.  Returns the files written."""
+    fig, ax = _axes(f"{title}: arm - control, same seeds", "e(arm) - e(control)")
+    ax.axhline(0.0, color="black", lw=1)
+    for k, (label, rows) in enumerate(arms):
+        sel = [r for r in rows if r["quantity"] == "e"]
+        x = np.array([tables.num(r["P_star"]) for r in sel])
+        y = np.array([tables.num(r["difference_mean"]) for r in sel])
+        s = np.array([tables.num(r["difference_stderr"]) for r in sel])
+        slope = [r for r in rows if r["quantity"] == "slope"]
+        if slope:
+            label += (f" (slope {tables.num(slope[0]['difference_mean']):+.3f}"
+                      f" ± {tables.num(slope[0]['difference_stderr']):.3f} per decade)")
+        ax.errorbar(x, y, yerr=s, fmt="o-", color=PALETTE[k + 1], ms=4, capsize=3, lw=1.5, label=label)
+    ax.axvspan(*tables.FIT_RANGE, color="0.92", zorder=0, label="regime-II fit window")
+    ax.text(0.01, 0.02, f"control: {control_label}; bars: standard error of the mean difference",
+            transform=ax.transAxes, fontsize=8)
+    path = prefix + "_de.png"
+    _save(fig, ax, path)
+    return [path]

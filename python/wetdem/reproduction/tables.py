@@ -210,3 +210,54 @@ def summary(rows, label, half_decades=False):
 def parse_csv_text(text):
     """Rows (dicts of strings) of CSV text made by the functions above."""
     return list(csv.DictReader(io.StringIO(text)))
+
+
+PAIRED_QUANTITIES = ("e", "zc", "steps")
+PAIRED_HEADER = "arm,quantity,P_star,n,difference_mean,difference_stderr"
+
+
+def _pkey(p):
+    return "%.6g" % num(p)
+
+
+def paired(rows, group, control, sample="seed"):
+    """Each arm against the control arm `control` (a value of the column `group`), sample by
+    sample: per loading P* (levels matched by P*, so that ladders may start apart), the mean and
+    the standard error of the differences arm - control of e, zc and steps over the samples both
+    arms have; then the same of the regime-II slope (fit()) as quantity `slope`.  CSV text."""
+    by = {}  # (group, sample) -> {P* key: row}
+    arms, pstr = [], {}
+    for r in rows:
+        if r["branch"] != "load":
+            continue
+        g = r[group]
+        if g != control and g not in arms:
+            arms.append(g)
+        by.setdefault((g, r[sample]), {})[_pkey(r["P_star"])] = r
+        pstr.setdefault(_pkey(r["P_star"]), r["P_star"])
+    samples = list(dict.fromkeys(s for g, s in by if g == control))
+    slopes = {}
+    for g in [control] + arms:
+        f = parse_csv_text(fit(rows, sample=sample, filter=(group, g)))
+        slopes[g] = {x["sample"]: num(x["slope"]) for x in f if x["slope"] and not x["sample"].startswith("mean_of")}
+
+    def line(arm, q, p, d):
+        n = len(d)
+        m = sum(d) / n
+        se = math.sqrt(sum((x - m) ** 2 for x in d) / (n - 1) / n) if n > 1 else 0.0
+        return f"{arm},{q},{p},{n},{_g10(m)},{_g10(se)}"
+
+    out = [PAIRED_HEADER]
+    for arm in arms:
+        levels = list(dict.fromkeys(p for s in samples for p in by.get((arm, s), {})))
+        for q in PAIRED_QUANTITIES:
+            for p in levels:
+                d = [num(by[(arm, s)][p][q]) - num(by[(control, s)][p][q]) for s in samples
+                     if p in by.get((arm, s), {}) and p in by[(control, s)]]
+                if d:
+                    out.append(line(arm, q, pstr[p], d))
+        d = [slopes[arm][s] - slopes[control][s] for s in samples
+             if s in slopes.get(arm, {}) and s in slopes.get(control, {})]
+        if d:
+            out.append(line(arm, "slope", "", d))
+    return "\n".join(out) + "\n"
