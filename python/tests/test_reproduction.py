@@ -60,15 +60,18 @@ def runs(work, cli_run):
                 f.write(f'"seed={k}",{k},' + ",".join(repr(float(row[h]) * sc) if h == "e" else row[h]
                                                       for h in head) + "\n")
     for name, arms in (("loading_tolerances", (("tol=strict", SHIFTS[0]), ("tol=loose", SHIFTS[1]))),
-                       ("loading_ramp", ((None, SHIFTS[2]),))):
+                       ("loading_ramp", ((None, SHIFTS[2]),)), ("loading_creep", ((None, SHIFTS[0]),))):
         (r / name).mkdir()
+        creep = name == "loading_creep"  # with the columns of a held level: e_met = e + 0.001 k
         with open(r / name / "results.csv", "w") as f:
-            f.write("variant," + ("variant_set," if arms[0][0] else "") + "seed," + ",".join(head) + "\n")
+            f.write("variant," + ("variant_set," if arms[0][0] else "") + "seed," + ",".join(head)
+                    + (",steps_met,e_met" if creep else "") + "\n")
             for arm, shift in arms:
                 for k, sc in enumerate(SCALES, 1):
                     for row in rows:
-                        cells = [repr(float(row[h]) * sc + shift(k, float(row["P_star"]))) if h == "e" else row[h]
-                                 for h in head]
+                        e = float(row["e"]) * sc + shift(k, float(row["P_star"]))
+                        cells = [repr(e) if h == "e" else row[h] for h in head]
+                        cells += [row["steps"], repr(e + 0.001 * k)] if creep else []
                         v = f"{arm},seed={k}" if arm else f"seed={k}"
                         f.write(f'"{v}",' + (f"{arm}," if arm else "") + f"{k}," + ",".join(cells) + "\n")
     return r, rows
@@ -100,6 +103,12 @@ def test_each_arm_is_paired_with_its_control_sample_by_sample(work, runs):
     assert {t["arm"] for t in ramp} == {"20000"}  # one arm, named by the plan's label key
     slope = [t for t in ramp if t["quantity"] == "slope"]
     assert len(slope) == 1 and float(slope[0]["difference_mean"]) == pytest.approx(0.03, abs=1e-6)
+    creep = tables.read_rows(out / "loading_creep_paired.csv")
+    held = [t for t in creep if t["quantity"] == "creep"]
+    assert len(held) == len(load) and all(t["n"] == "3" for t in held)
+    assert all(float(t["difference_mean"]) == pytest.approx(-0.002, abs=1e-9) for t in held)  # -(0.001 k)
+    assert all(float(t["difference_stderr"]) == pytest.approx(0.001 / math.sqrt(3), abs=1e-9) for t in held)
+    assert not [t for t in ramp if t["quantity"] == "creep"]
     st = tables.read_rows(out / "loading_ramp_stats.csv")
     assert [s["group"] for s in st][0] == "baseline" and {s["group"] for s in st} == {"baseline", "20000"}
 

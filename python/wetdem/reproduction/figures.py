@@ -220,7 +220,7 @@ def hypothesis_figure(prefix, title, groups, baseline=None):
 def paired_figure(prefix, title, arms, control_label):
     """A hypothesis against its control, sample by sample: the mean difference of e (loading) and
     its standard error per P* for each arm [(label, rows of tables.paired() of that arm)], with the
-    regime-II slope's difference in the legend.  Returns the files written."""
+    regime-II slope's difference in the legend, and an arm's creep during held levels, dashed.  Returns the files written."""
     fig, ax = _axes(f"{title}: arm - control, same seeds", "e(arm) - e(control)")
     ax.axhline(0.0, color="black", lw=1)
     for k, (label, rows) in enumerate(arms):
@@ -233,6 +233,11 @@ def paired_figure(prefix, title, arms, control_label):
             label += (f" (slope {tables.num(slope[0]['difference_mean']):+.3f}"
                       f" ± {tables.num(slope[0]['difference_stderr']):.3f} per decade)")
         ax.errorbar(x, y, yerr=s, fmt="o-", color=PALETTE[k + 1], ms=4, capsize=3, lw=1.5, label=label)
+        held = [r for r in rows if r["quantity"] == "creep"]
+        if held:
+            ax.errorbar([tables.num(r["P_star"]) for r in held], [tables.num(r["difference_mean"]) for r in held],
+                        yerr=[tables.num(r["difference_stderr"]) for r in held], fmt="s--", color=PALETTE[k + 1],
+                        mfc="white", ms=4, capsize=3, lw=1.2, label="e - e_met: the change during the hold, same arm")
     ax.axvspan(*tables.FIT_RANGE, color="0.92", zorder=0, label="regime-II fit window")
     ax.text(0.01, 0.02, f"control: {control_label}; bars: standard error of the mean difference",
             transform=ax.transAxes, fontsize=8)

@@ -224,7 +224,9 @@ def paired(rows, group, control, sample="seed"):
     """Each arm against the control arm `control` (a value of the column `group`), sample by
     sample: per loading P* (levels matched by P*, so that ladders may start apart), the mean and
     the standard error of the differences arm - control of e, zc and steps over the samples both
-    arms have; then the same of the regime-II slope (fit()) as quantity `slope`.  CSV text."""
+    arms have; for an arm whose levels were held on (column e_met), the change e - e_met during the
+    hold as quantity `creep` (within the arm); then the difference of the regime-II slope (fit()) as
+    quantity `slope`.  CSV text."""
     by = {}  # (group, sample) -> {P* key: row}
     arms, pstr = [], {}
     for r in rows:
@@ -256,6 +258,12 @@ def paired(rows, group, control, sample="seed"):
                      if p in by.get((arm, s), {}) and p in by[(control, s)]]
                 if d:
                     out.append(line(arm, q, pstr[p], d))
+        # a level held on after its criteria were met (compress hold_factor): e - e_met in the arm
+        for p in levels:
+            d = [num(by[(arm, s)][p]["e"]) - num(by[(arm, s)][p]["e_met"]) for s in samples
+                 if p in by.get((arm, s), {}) and by[(arm, s)][p].get("e_met")]
+            if d:
+                out.append(line(arm, "creep", pstr[p], d))
         d = [slopes[arm][s] - slopes[control][s] for s in samples
              if s in slopes.get(arm, {}) and s in slopes.get(control, {})]
         if d:
