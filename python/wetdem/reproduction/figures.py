@@ -230,8 +230,10 @@ def paired_figure(prefix, title, arms, control_label):
         s = np.array([tables.num(r["difference_stderr"]) for r in sel])
         slope = [r for r in rows if r["quantity"] == "slope"]
         if slope:
-            label += (f" (slope {tables.num(slope[0]['difference_mean']):+.3f}"
-                      f" ± {tables.num(slope[0]['difference_stderr']):.3f} per decade)")
+            d = slope[0]
+            label += (f" (slope {tables.num(d['difference_mean']):+.3f} per decade, one sample)" if d["n"] == "1" else
+                      f" (slope {tables.num(d['difference_mean']):+.3f} ± {tables.num(d['difference_stderr']):.3f}"
+                      f" per decade, {d['n']} pairs)")
         ax.errorbar(x, y, yerr=s, fmt="o-", color=PALETTE[k + 1], ms=4, capsize=3, lw=1.5, label=label)
         held = [r for r in rows if r["quantity"] == "creep"]
         if held:
