@@ -220,7 +220,8 @@ def hypothesis_figure(prefix, title, groups, baseline=None):
 def paired_figure(prefix, title, arms, control_label):
     """A hypothesis against its control, sample by sample: the mean difference of e (loading) and
     its standard error per P* for each arm [(label, rows of tables.paired() of that arm)], with the
-    regime-II slope's difference in the legend, and an arm's creep during held levels, dashed.  Returns the files written."""
+    regime-II slope's difference in the legend, and an arm's creep during held levels, dashed.
+    Returns the files written."""
     fig, ax = _axes(f"{title}: arm - control, same seeds", "e(arm) - e(control)")
     ax.axhline(0.0, color="black", lw=1)
     for k, (label, rows) in enumerate(arms):
