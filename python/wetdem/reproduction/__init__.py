@@ -191,12 +191,15 @@ def plot_all(runs, out):
 
     # the hypotheses of the plan: statistics and fits per arm, each arm against the control
     # sample by sample, two figures each
+    controls = {}  # a control sweep is read (and copied) once, however many hypotheses pair with it
     for name, group, title, labels, control in HYPOTHESES:
         rows = _results(runs, out, name, written)
         if rows is None:
             continue
         if control.startswith("sweep:"):
-            base = _results(runs, out, control[6:], written)
+            if control not in controls:
+                controls[control] = _results(runs, out, control[6:], written)
+            base = controls[control]
             if base is None:
                 _note(f"skipping {name}: no control {control[6:]}")
                 continue
