@@ -134,6 +134,8 @@ HYPOTHESES = [
      {"10": "levels held x 10 (e at the end of the hold)"}, BASELINE),
     ("reference_zeta_roll", "zeta_roll", "Rolling damping during aggregation, N = 1000, 5 samples each",
      {"1e-05": "zeta_roll = 1e-5", "0.001": "zeta_roll = 1e-3"}, BASELINE),
+    ("reference_zeta_roll_limit", "zeta_roll", "Rolling damping during aggregation toward none, N = 1000",
+     {"1e-06": "zeta_roll = 1e-6"}, BASELINE),
 ]
 BASELINE_LABEL = "baseline: the reference recipe (zeta_roll 1e-4, M_c x 1, paper's tolerances, jumps)"
 STATS = [("table1_V0", "variant_set"), ("table1_Vm", "variant_set"), ("table1_phi0", "phi0"),
