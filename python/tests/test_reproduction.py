@@ -211,3 +211,37 @@ def test_command_line(work, cli_run):
     r = subprocess.run([sys.executable, "-m", "wetdem.reproduction", "curves", str(out), "nolabel"],
                        capture_output=True, text=True, env=env)
     assert r.returncode != 0 and "LABEL::RUN_DIR" in r.stderr
+
+
+def test_runs_outside_a_sweep_are_paired_by_their_folder_names(work, runs, cli_run):
+    """zeta_roll_stages/VALUE,seed=K: finished runs of chained recipes, gathered like a sweep."""
+    r, rows = runs
+    d = r / "zeta_roll_stages"
+    shift = SHIFTS[1]
+    for k, sc in enumerate(SCALES, 1):
+        v = d / f"aggregate_1e-05_load_1e-04,seed={k}"
+        shutil.copytree(cli_run, v)
+        with open(v / "curve.csv", "w") as f:
+            w = csv.DictWriter(f, fieldnames=list(rows[0]), lineterminator="\n")
+            w.writeheader()
+            w.writerows(dict(row, e=repr(float(row["e"]) * sc + shift(k, float(row["P_star"])))) for row in rows)
+    unfinished = d / "aggregate_1e-06_load_1e-04,seed=1"  # no "finished:" in its log: left out
+    shutil.copytree(cli_run, unfinished)
+    (unfinished / "log.txt").write_text("stage 0: compress\n")
+    out = work / "figures_stages"
+    written = plot_all(str(r), str(out))
+    assert str(out / "zeta_roll_stages_de.png") in written
+    pr = tables.read_rows(out / "zeta_roll_stages_paired.csv")
+    assert {t["arm"] for t in pr} == {"aggregate_1e-05_load_1e-04"}
+    e = [t for t in pr if t["quantity"] == "e"]
+    assert len(e) == len([x for x in rows if x["branch"] == "load"]) and all(t["n"] == "3" for t in e)
+    for t in e:
+        assert float(t["difference_mean"]) == pytest.approx(0.02, abs=1e-9)  # 0.01 k over k = 1, 2, 3
+    copy = tables.read_rows(out / "zeta_roll_stages_results.csv")
+    assert {(x["stages"], x["seed"]) for x in copy} == {("aggregate_1e-05_load_1e-04", str(k)) for k in (1, 2, 3)}
+    before = (out / "zeta_roll_stages_paired.csv").read_text()
+    (out / "zeta_roll_stages_paired.csv").unlink()
+    empty = work / "runs_gone_stages"
+    empty.mkdir(exist_ok=True)
+    plot_all(str(empty), str(out))
+    assert (out / "zeta_roll_stages_paired.csv").read_text() == before

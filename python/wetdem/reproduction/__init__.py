@@ -10,9 +10,10 @@
 scripts/reproduction/run_all.sh makes in RUNS:
   reference_4000/                      one reference cycle at N = 4000
   reference_seeds{,_dt,_f02}/          5 samples at N = 1000 (sweeps)
-  agitation_convention/ loading_*/ reference_zeta_roll/
+  agitation_convention/ loading_*/ reference_zeta_roll{,_limit}/
                                        the plan's hypotheses, 5 samples per arm (sweeps);
                                        loading_baseline/ is their control
+  zeta_roll_stages/STAGES,seed=K/      the same, runs of two chained recipes (run_rows)
   table1_V0/ table1_Vm/ table1_phi0/ rolling/ rolling_none/ finite_size/   (sweeps)
   n300_table1_V0/ ... n300_rolling_none/, n300_rolling{,_none}_damped/      (N = 300)
 Missing folders are skipped with a note; a sweep whose folder is missing and whose
@@ -136,16 +137,35 @@ HYPOTHESES = [
      {"1e-05": "zeta_roll = 1e-5", "0.001": "zeta_roll = 1e-3"}, BASELINE),
     ("reference_zeta_roll_limit", "zeta_roll", "Rolling damping during aggregation toward none, N = 1000",
      {"1e-06": "zeta_roll = 1e-6"}, BASELINE),
+    # runs of scripts/reproduction/zeta_roll_stages/ (run_all.sh): aggregated at one zeta_roll, loaded at another
+    ("zeta_roll_stages", "stages", "Where the rolling damping acts, N = 1000",
+     {"aggregate_1e-05_load_1e-04": "aggregated at zeta_roll 1e-5, loaded at 1e-4",
+      "aggregate_1e-06_load_1e-04": "aggregated at zeta_roll 1e-6, loaded at 1e-4",
+      "aggregate_1e-04_load_1e-05": "aggregated at zeta_roll 1e-4, loaded at 1e-5"}, BASELINE),
 ]
 BASELINE_LABEL = "baseline: the reference recipe (zeta_roll 1e-4, M_c x 1, paper's tolerances, jumps)"
 STATS = [("table1_V0", "variant_set"), ("table1_Vm", "variant_set"), ("table1_phi0", "phi0"),
          ("rolling", "variant_set"), ("rolling_none", "variant_set"), ("finite_size", "count")]
 
 
-def _results(runs, out, name, written):
-    """The rows of a sweep's results.csv from RUNS/NAME, copied to OUT/NAME_results.csv (kept in
-    git, so that the tables and figures can be redrawn once the run folders are gone), or from that
-    copy when the folder is not here; None (with a note) when neither is."""
+def run_rows(d, group):
+    """The loading levels of the finished runs d/VALUE,seed=K (runs made outside a sweep, such as a
+    chain of two recipes), each row with the columns `variant`, `group` = VALUE and `seed` = K, as a
+    sweep's results.csv has them; [] when there is none."""
+    rows = []
+    for v in sorted(os.listdir(d)) if os.path.isdir(d) else ():
+        k = v.rfind(",seed=")
+        if k > 0 and _finished(os.path.join(d, v)):
+            for r in _curve_rows(os.path.join(d, v)) or ():
+                rows.append({"variant": v, group: v[:k], "seed": v[k + 6:], **r})
+    return rows
+
+
+def _results(runs, out, name, written, group=None):
+    """The rows of a sweep's results.csv from RUNS/NAME (or, without one, of its finished runs
+    NAME/VALUE,seed=K: run_rows), copied to OUT/NAME_results.csv (kept in git, so that the tables and
+    figures can be redrawn once the run folders are gone), or from that copy when the folder is not
+    here; None (with a note) when neither is."""
     f = os.path.join(runs, name, "results.csv")
     copy = os.path.join(out, f"{name}_results.csv")
     if os.path.exists(f):
@@ -153,6 +173,12 @@ def _results(runs, out, name, written):
             _write(copy, src.read())
         written.append(copy)
         return tables.read_rows(f)
+    plain = group and not os.path.exists(os.path.join(runs, name, "sweep.json"))  # not a sweep's folder
+    rows = run_rows(os.path.join(runs, name), group) if plain else []
+    if rows:
+        _write(copy, tables.rows_text(rows))
+        written.append(copy)
+        return rows
     if os.path.exists(copy):
         _note(f"{os.path.join(runs, name)} is not here, drawn from {copy}")
         return tables.read_rows(copy)
@@ -195,7 +221,7 @@ def plot_all(runs, out):
     # sample by sample, two figures each
     controls = {}  # a control sweep is read (and copied) once, however many hypotheses pair with it
     for name, group, title, labels, control in HYPOTHESES:
-        rows = _results(runs, out, name, written)
+        rows = _results(runs, out, name, written, group)
         if rows is None:
             continue
         if control.startswith("sweep:"):

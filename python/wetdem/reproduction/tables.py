@@ -207,6 +207,15 @@ def summary(rows, label, half_decades=False):
     return ",".join(cells)
 
 
+def rows_text(rows):
+    """CSV text of rows (dicts of strings with the first row's keys), as read_rows reads it back."""
+    f = io.StringIO()
+    w = csv.DictWriter(f, fieldnames=list(rows[0]), lineterminator="\n")
+    w.writeheader()
+    w.writerows(rows)
+    return f.getvalue()
+
+
 def parse_csv_text(text):
     """Rows (dicts of strings) of CSV text made by the functions above."""
     return list(csv.DictReader(io.StringIO(text)))
