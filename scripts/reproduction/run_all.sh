@@ -41,6 +41,20 @@ for s in reference_seeds reference_seeds_dt reference_seeds_f02 agitation_conven
     loading_tolerances loading_mass_factor loading_creep loading_ramp loading_P_star_min reference_zeta_roll reference_zeta_roll_limit table1_phi0 table1_V0 table1_Vm rolling rolling_none finite_size; do
   "$wetdem" sweep "recipes/sweeps/$s.json" --out "$runs/$s" -j "$jobs" || failed+=("$s")
 done
+# Where the rolling damping acts (docs/reproduction.md, run 5c): an aggregate made at one
+# zeta_roll (scripts/reproduction/zeta_roll_stages/aggregate.json), loaded to P* = 10 at another (compress.json
+# from that run's folder); each sample pairs with the same seed of loading_baseline.
+for s in 1 2 3 4 5; do
+  for pair in 1e-05:1e-04 1e-06:1e-04 1e-04:1e-05; do
+    a=${pair%:*} l=${pair#*:}
+    agg="zeta_roll_stages_aggregates/zeta_roll=$a,seed=$s"
+    run "$agg" scripts/reproduction/zeta_roll_stages/aggregate.json --set "/contact_laws/2/zeta_roll=$a" --set "/seed=$s" \
+      --threads 1 || { failed+=("$agg"); continue; }
+    run "zeta_roll_stages/aggregate_${a}_load_${l},seed=$s" scripts/reproduction/zeta_roll_stages/compress.json \
+      --set "/particles/from=$(realpath "$runs/$agg")" --set "/contact_laws/2/zeta_roll=$l" --threads 1 ||
+      failed+=("zeta_roll_stages/aggregate_${a}_load_${l},seed=$s")
+  done
+done
 # Fig. 2(b): the cohesionless cycle at N = 300 (about a minute on one thread).
 run dry_300 recipes/dry.json --set /particles/count=300 --threads 1 || failed+=(dry_300)
 run reference_4000 recipes/reference.json --threads "$jobs" || failed+=(reference_4000)
