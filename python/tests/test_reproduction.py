@@ -221,10 +221,8 @@ def test_runs_outside_a_sweep_are_paired_by_their_folder_names(work, runs, cli_r
     for k, sc in enumerate(SCALES, 1):
         v = d / f"aggregate_1e-05_load_1e-04,seed={k}"
         shutil.copytree(cli_run, v)
-        with open(v / "curve.csv", "w") as f:
-            w = csv.DictWriter(f, fieldnames=list(rows[0]), lineterminator="\n")
-            w.writeheader()
-            w.writerows(dict(row, e=repr(float(row["e"]) * sc + shift(k, float(row["P_star"])))) for row in rows)
+        (v / "curve.csv").write_text(tables.rows_text(
+            [dict(row, e=repr(float(row["e"]) * sc + shift(k, float(row["P_star"])))) for row in rows]))
     unfinished = d / "aggregate_1e-06_load_1e-04,seed=1"  # no "finished:" in its log: left out
     shutil.copytree(cli_run, unfinished)
     (unfinished / "log.txt").write_text("stage 0: compress\n")

@@ -149,8 +149,8 @@ STATS = [("table1_V0", "variant_set"), ("table1_Vm", "variant_set"), ("table1_ph
 
 
 def run_rows(d, group):
-    """The loading levels of the finished runs d/VALUE,seed=K (runs made outside a sweep, such as a
-    chain of two recipes), each row with the columns `variant`, `group` = VALUE and `seed` = K, as a
+    """The rows of curve.csv of the finished runs d/VALUE,seed=K (runs made outside a sweep, such as
+    a chain of two recipes), each with the columns `variant`, `group` = VALUE and `seed` = K, as a
     sweep's results.csv has them; [] when there is none."""
     rows = []
     for v in sorted(os.listdir(d)) if os.path.isdir(d) else ():

@@ -208,9 +208,10 @@ def summary(rows, label, half_decades=False):
 
 
 def rows_text(rows):
-    """CSV text of rows (dicts of strings with the first row's keys), as read_rows reads it back."""
+    """CSV text of rows (dicts of strings; the columns of all, in the order first met; a cell a row
+    lacks is empty), as read_rows reads it back."""
     f = io.StringIO()
-    w = csv.DictWriter(f, fieldnames=list(rows[0]), lineterminator="\n")
+    w = csv.DictWriter(f, fieldnames=list(dict.fromkeys(k for r in rows for k in r)), lineterminator="\n")
     w.writeheader()
     w.writerows(rows)
     return f.getvalue()
