@@ -87,9 +87,14 @@ def sweep_source(runs, out, name, key):
     return SweepSource(name, [(v, "done", by_variant[v], True) for v in order], True)
 
 
-def _label(variant, status):
+def _split_seed(variant):
+    """(VALUE, K) of a sweep variant's (or run folder's) name VALUE,seed=K; (name, None) without."""
     k = variant.rfind(",seed=")
-    label = variant[:k] if k >= 0 else variant
+    return (variant[:k], variant[k + 6:]) if k >= 0 else (variant, None)
+
+
+def _label(variant, status):
+    label = _split_seed(variant)[0]
     return label if status == "done" else f"{label} ({status})"
 
 
@@ -154,10 +159,10 @@ def run_rows(d, group):
     sweep's results.csv has them; [] when there is none."""
     rows = []
     for v in sorted(os.listdir(d)) if os.path.isdir(d) else ():
-        k = v.rfind(",seed=")
-        if k > 0 and _finished(os.path.join(d, v)):
+        value, seed = _split_seed(v)
+        if value and seed is not None and _finished(os.path.join(d, v)):
             for r in _curve_rows(os.path.join(d, v)) or ():
-                rows.append({"variant": v, group: v[:k], "seed": v[k + 6:], **r})
+                rows.append({"variant": v, group: value, "seed": seed, **r})
     return rows
 
 
