@@ -322,4 +322,68 @@ TEST(LawComposition, PaperCompositionsAreDeterministicAcrossThreads) {
   }
 }
 
+// A stage's parameters (/protocol/k/contact_laws) reach the kernel through
+// System::replace_law: the contacts and their history stay, the next
+// evaluation is that of a system composed with the new parameters, and a law
+// that would change the composition or the reduced units is refused.
+TEST(LawComposition, ReplaceLawKeepsTheHistoryAndActsFromTheNextEvaluation) {
+  constexpr double kR = 0x1p-14, kL = 0x1p-9;
+  const auto composition = [](double zeta) {
+    return Composition{{"hertz", kHertz},
+                       {"mindlin", kMindlin},
+                       {"viscous", {{"zeta", zeta}, {"zeta_roll", 1e-3}}},
+                       {"capillary_maugis", kCap}};
+  };
+  // overlapping grains, closing along x and sliding along y: a damped normal force and a growing tangential spring
+  const std::vector<test::Grain> grains = {{{0.4 * kL, 0.5 * kL, 0.5 * kL}, kR, {0.01, 0.002, 0}},
+                                           {{0.4 * kL + 1.999 * kR, 0.5 * kL, 0.5 * kL}, kR, {-0.01, 0, 0}}};
+  const auto fn_of = [&](double zeta) {
+    System fresh;
+    test::setup(fresh, {kL, kL, kL}, grains, composition(zeta), 2500.0, 0.2 * kR);
+    fresh.dt = 1e-9;
+    fresh.compute_forces();
+    return pair_result(fresh).fn;
+  };
+  System s;
+  test::setup(s, {kL, kL, kL}, grains, composition(0.5), 2500.0, 0.2 * kR);
+  s.dt = 1e-9;
+  for (int k = 0; k < 5; ++k) s.compute_forces();  // the tangential spring has grown five increments
+  const double fn_half = pair_result(s).fn;
+  EXPECT_EQ(fn_half, fn_of(0.5));
+  const std::size_t pairs = s.contacts.size();
+  const auto history = s.contacts.history;
+  ASSERT_GT(history.size(), 0u);
+  double spring = 0;
+  for (const auto& col : history) spring = std::max(spring, std::abs(col.at(find_pair(s, 0, 1))));
+  EXPECT_GT(spring, 0.0);
+
+  s.replace_law(2, test::make_law("viscous", {{"zeta", 0.1}, {"zeta_roll", 1e-3}}));
+  EXPECT_EQ(s.contacts.size(), pairs);
+  EXPECT_TRUE(s.contacts.history == history) << "the pairs' history is kept";
+  EXPECT_EQ(pair_result(s).fn, fn_half) << "the stored forces are those of the last evaluation";
+  s.compute_forces();
+  const double fn_tenth = pair_result(s).fn;
+  EXPECT_EQ(fn_tenth, fn_of(0.1)) << "the next evaluation is that of a system composed with zeta = 0.1";
+  // F_N = F_N^E + 2 zeta sqrt(m* K_N) dh/dt: the dashpot part scales with zeta (the elastic part is the same)
+  const double fn_zero = fn_of(0.0);
+  EXPECT_NEAR((fn_half - fn_zero) / (fn_tenth - fn_zero), 5.0, 1e-8);
+  EXPECT_GT(fn_half - fn_zero, 1e-3 * fn_zero);
+
+  const auto refusal = [&](std::size_t k, const std::string& law, const json& p) -> std::string {
+    try {
+      s.replace_law(k, test::make_law(law, p));
+    } catch (const std::invalid_argument& e) {
+      return e.what();
+    }
+    return "(accepted)";
+  };
+  EXPECT_HAS(refusal(1, "viscous", json::object()), "other roles");
+  EXPECT_HAS(refusal(1, "viscous", json::object()), "'mindlin'");
+  EXPECT_HAS(refusal(3, "capillary_maugis", {{"V_m", 1e-15}, {"gamma", 0.05}}), "scales");
+  EXPECT_HAS(refusal(3, "capillary_maugis", {{"V_m", 2e-15}}), "scales");  // D_r = V_m^(1/3)
+  EXPECT_HAS(refusal(7, "viscous", json::object()), "no contact law 7");
+  EXPECT_EQ(refusal(1, "mindlin", {{"nu", 0.3}, {"mu", 0.5}}), "(accepted)");
+  EXPECT_EQ(s.contacts.size(), pairs);
+}
+
 }  // namespace

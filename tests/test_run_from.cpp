@@ -1,10 +1,13 @@
 // A run from another run's final state (/particles/from): a shear continued
 // in a new folder from a compressed run gives the bits of one recipe that
 // stacks both (the contacts' history, the cell and the integrator carried),
-// and every refusal names its key.
+// and every refusal names its key.  A stage's own law parameters
+// (/protocol/k/contact_laws) are those of such a continued run whose recipe
+// has them throughout, and survive a resume inside the stage.
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <csignal>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -13,11 +16,14 @@
 #include "cli.hpp"
 #include "glass_packing.hpp"
 #include "wetdem/io/checkpoint.hpp"
+#include "wetdem/io/csv.hpp"
 #include "wetdem/run/run.hpp"
 
 using namespace wetdem;
 using nlohmann::json;
 namespace fs = std::filesystem;
+
+#define EXPECT_HAS(text, piece) EXPECT_NE(std::string(text).find(piece), std::string::npos) << "message was: " << (text)
 
 namespace {
 
@@ -216,6 +222,112 @@ TEST(RunFrom, RefusalsNameTheKey) {
     test::write_text(x / "run.json", rj.dump(2));
     refused(d, "edited", [&](json& b) { b["particles"]["from"] = x.string(); }, "/particles/from",
             "written by another recipe");
+  }
+}
+
+/// C: A's compression, then the shear with the stage's zeta_roll.
+json stacked_with_stage_laws() {
+  json c = base_recipe();
+  c["protocol"] = compress_stages();
+  json shear = shear_stage();
+  shear["contact_laws"] = {{"viscous", {{"zeta_roll", 0.05}}}};
+  c["protocol"].push_back(shear);
+  return c;
+}
+
+TEST(StageLaws, AStagesParametersAreThoseOfARunContinuedWithThemBitForBit) {
+  const fs::path d = source("stage_laws");
+  test::write_text(d / "c.json", stacked_with_stage_laws().dump(2));
+  const auto rc = run(d / "c.json", d / "C");
+  ASSERT_EQ(rc.status, 0) << rc.output;
+  json b = from_recipe("A");  // A's state sheared by a recipe with zeta_roll = 0.05 in every stage
+  b["contact_laws"] = laws();
+  b["contact_laws"][2]["zeta_roll"] = 0.05;
+  test::write_text(d / "b.json", b.dump(2));
+  const auto rb = run(d / "b.json", d / "B");
+  ASSERT_EQ(rb.status, 0) << rb.output;
+  test::write_text(d / "b0.json", from_recipe("A").dump(2));  // the recipe's zeta_roll = 1e-3
+  const auto r0 = run(d / "b0.json", d / "B0");
+  ASSERT_EQ(r0.status, 0) << r0.output;
+  for (const char* f : {"triaxial.csv", "triaxial_forces.csv"}) {
+    EXPECT_EQ(test::read_text(d / "C" / f), test::read_text(d / "B" / f)) << f;
+    EXPECT_NE(test::read_text(d / "C" / f), test::read_text(d / "B0" / f)) << f << ": the stage's parameter acts";
+  }
+  // the compression before it ran with the recipe's parameters (the same rows but for the wall-clock seconds)
+  const auto physics = [](const fs::path& f) {
+    const io::CsvData t = io::read_csv(f);
+    std::string rows;
+    for (const auto& row : t.rows)
+      for (std::size_t c = 0; c < row.size(); ++c) rows += (t.header.at(c) == "wall_s" ? "" : row[c]) + ",";
+    return rows;
+  };
+  EXPECT_EQ(physics(d / "C/curve.csv"), physics(d / "A/curve.csv"));
+  EXPECT_GT(physics(d / "A/curve.csv").size(), 100u);
+  const json rj = json::parse(test::read_text(d / "C/run.json"));
+  EXPECT_EQ(rj["protocol"][2]["contact_laws"], stacked_with_stage_laws()["protocol"][2]["contact_laws"]);
+  EXPECT_EQ(rj["contact_laws"][2]["zeta_roll"], 1e-3);
+}
+
+TEST(StageLaws, AResumeInsideTheStageKeepsItsParameters) {
+  const fs::path d = test::fresh_dir("stage_laws_resume");
+  test::write_text(d / "c.json", stacked_with_stage_laws().dump(2));
+  const auto rc = run(d / "c.json", d / "C");
+  ASSERT_EQ(rc.status, 0) << rc.output;
+  io::Run::Options o;
+  o.quiet = true;
+  o.out = d / "cut";
+  {
+    io::Run cut(io::load_recipe(d / "c.json"), o);
+    ASSERT_EQ(cut.stage(), 0);
+    ASSERT_EQ(cut.stage(), 0);  // prepared and compressed: the shear is next
+    ASSERT_EQ(cut.step(300), 0);
+    ASSERT_EQ(cut.stage_index(), 2u);
+    std::raise(SIGTERM);
+    EXPECT_EQ(cut.step(5), 3);
+  }
+  std::unique_ptr<io::Run> res = io::Run::resume(d / "cut", o);
+  ASSERT_EQ(res->execute(), 0);
+  EXPECT_EQ(test::read_text(d / "cut/triaxial.csv"), test::read_text(d / "C/triaxial.csv"));
+}
+
+/// The message of parse_recipe's refusal of the stacked recipe with `edit`, which must name `key`.
+std::string stage_refusal(const std::function<void(json&)>& edit, const std::string& key) {
+  json c = stacked_with_stage_laws();
+  edit(c["protocol"][2]);
+  try {
+    io::parse_recipe(c, fs::current_path());
+  } catch (const io::RecipeError& e) {
+    EXPECT_EQ(e.pointer(), key) << e.what();
+    return e.what();
+  }
+  ADD_FAILURE() << "accepted: " << c["protocol"][2].dump();
+  return "";
+}
+
+TEST(StageLaws, RefusalsNameTheStagesKey) {
+  const std::string at = "/protocol/2/contact_laws";
+  EXPECT_HAS(stage_refusal([](json& s) { s["contact_laws"] = 3; }, at), "must be an object");
+  EXPECT_HAS(stage_refusal([](json& s) { s["contact_laws"] = {{"viscos", {{"zeta_roll", 0.1}}}}; }, at + "/viscos"),
+             "no law 'viscos' in /contact_laws [hertz, mindlin, viscous, capillary_maugis]");
+  EXPECT_HAS(stage_refusal([](json& s) { s["contact_laws"] = {{"viscous", json::object()}}; }, at + "/viscous"),
+             "must be an object of the law's parameters");
+  stage_refusal([](json& s) { s["contact_laws"] = {{"viscous", {{"zeta_rol", 0.1}}}}; }, at + "/viscous/zeta_rol");
+  stage_refusal([](json& s) { s["contact_laws"] = {{"viscous", {{"zeta_roll", -1}}}}; }, at + "/viscous/zeta_roll");
+  EXPECT_HAS(stage_refusal([](json& s) { s["contact_laws"] = {{"viscous", {{"law", "hertz"}}}}; }, at + "/viscous/law"),
+             "not the law");
+  EXPECT_HAS(stage_refusal([](json& s) { s["contact_laws"] = {{"capillary_maugis", {{"gamma", 0.05}}}}; },
+                           at + "/capillary_maugis"),
+             "reduced units");
+  stage_refusal([](json& s) { s["contact_lawz"] = json::object(); }, "/protocol/2/contact_lawz");
+  // two laws of one name: the stage cannot say which
+  json c = stacked_with_stage_laws();
+  c["contact_laws"].push_back({{"law", "viscous"}, {"zeta", 0.1}});
+  try {
+    io::parse_recipe(c, fs::current_path());
+    ADD_FAILURE() << "accepted two viscous laws and a stage naming one";
+  } catch (const io::RecipeError& e) {
+    EXPECT_EQ(e.pointer(), at + "/viscous");
+    EXPECT_HAS(std::string(e.what()), "cannot say which");
   }
 }
 

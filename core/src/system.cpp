@@ -8,6 +8,7 @@
 
 #include "pair_pipeline.hpp"
 #include "system_impl.hpp"
+#include "wetdem/format.hpp"
 #include "wetdem/step_hooks.hpp"
 
 namespace wetdem {
@@ -101,6 +102,42 @@ void System::set_laws(std::vector<LawSlot> laws) {
   I.laws_ = std::move(laws);
   neighbours.range = list_range();
   neighbours.valid = false;
+}
+
+void check_law_replacement(const std::string& name, const ContactLaw& a, const ContactLaw& b) {
+  const auto refuse = [&](const std::string& what) {
+    throw std::invalid_argument("contact law '" + name + "' cannot be replaced by one with other " + what +
+                                ": only its parameters may change during a run");
+  };
+  if (b.roles() != a.roles()) refuse("roles");
+  if (b.provides() != a.provides() || b.needs() != a.needs()) refuse("shared quantities");
+  const auto ha = a.history(), hb = b.history();
+  bool same = ha.size() == hb.size();
+  for (std::size_t c = 0; same && c < ha.size(); ++c) same = ha[c].name == hb[c].name && ha[c].odd == hb[c].odd;
+  if (!same) refuse("history columns");
+  if (b.scales() != a.scales()) refuse("scales");
+  for (int q = 0; q < 5; ++q) {
+    const auto bit = static_cast<LawScale>(1u << q);
+    if ((a.scales() & bit) && !(b.scale(bit) == a.scale(bit)))
+      refuse("values of the scales the run's reduced units rest on (" + shortest(a.scale(bit)) + " -> " +
+             shortest(b.scale(bit)) + ")");
+  }
+}
+
+void System::replace_law(std::size_t k, std::shared_ptr<const ContactLaw> law) {
+  Impl& I = *impl_;
+  if (k >= I.laws_.size())
+    throw std::invalid_argument("no contact law " + std::to_string(k) + " in a composition of " +
+                                std::to_string(I.laws_.size()));
+  LawSlot& slot = I.laws_[k];
+  if (!law) throw std::invalid_argument("contact law '" + slot.name + "': no replacement given");
+  check_law_replacement(slot.name, *slot.law, *law);
+  slot.law = std::move(law);
+  const double range = list_range();
+  if (range != neighbours.range) {
+    neighbours.range = range;
+    neighbours.valid = false;
+  }
 }
 
 void System::set_energy_budget(bool on) {

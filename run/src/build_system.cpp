@@ -256,11 +256,12 @@ void validate_recipe(const Recipe& r, const GrainSummary& g, const Scales& sc) {
   }
   double range = 0.0;
   std::size_t widest = 0;
-  for (std::size_t k = 0; k < r.law_objects.size(); ++k)
-    if (r.law_objects[k]->range() > range) {
-      range = r.law_objects[k]->range();
-      widest = k;
-    }
+  for (const auto& laws : r.stage_law_objects)  // a stage's parameters may widen a law's range
+    for (std::size_t k = 0; k < laws.size(); ++k)
+      if (laws[k]->range() > range) {
+        range = laws[k]->range();
+        widest = k;
+      }
   const double skin = r.skin_over_a * sc.a;
   const double list_range = r.time_step.dt > 0 ? range : std::max(range, 0.25 * skin);
   const double rc = 2.0 * g.r_max + list_range + skin;

@@ -319,7 +319,7 @@ void parse_cell(json& j, Recipe& r) {
 }
 
 ModuleUse resolve_module(json& j, const std::string& ptr, const std::string& selector, ModuleKind kind,
-                         ModuleLoader& loader, const fs::path& base_dir) {
+                         ModuleLoader& loader, const fs::path& base_dir, const std::string& reserved = "") {
   if (!j.is_object()) throw RecipeError(ptr, "must be an object like {\"" + selector + "\": \"name\", ...}");
   if (!j.contains(selector) || !j[selector].is_string())
     throw RecipeError(ptr + "/" + selector, std::string("required: the name of a ") + to_string(kind) + " module");
@@ -346,7 +346,9 @@ ModuleUse resolve_module(json& j, const std::string& ptr, const std::string& sel
     throw RecipeError(ptr + "/" + selector, e.what());
   }
   const ModuleDescriptor& d = *u.info.descriptor;
-  u.params = check_params(j, ptr, d.params, d.n_params, {selector, "module_file"});
+  std::vector<std::string> keys = {selector, "module_file"};
+  if (!reserved.empty()) keys.push_back(reserved);
+  u.params = check_params(j, ptr, d.params, d.n_params, keys);
   return u;
 }
 
@@ -359,6 +361,51 @@ std::shared_ptr<T> create(const ModuleUse& u, F factory) {
   } catch (const std::invalid_argument& e) {
     throw RecipeError(u.pointer, e.what());
   }
+}
+
+/// A stage's /protocol/k/contact_laws, {"<law>": {"<parameter>": value, ...}}:
+/// the parameters some laws take during that stage.  Returns the laws in force
+/// in the stage.  `laws` is the resolved /contact_laws.
+std::vector<std::shared_ptr<const ContactLaw>> stage_laws(json& stage, const std::string& ptr, const json& laws,
+                                                         const Recipe& r) {
+  std::vector<std::shared_ptr<const ContactLaw>> out = r.law_objects;
+  if (!stage.contains("contact_laws")) return out;
+  const std::string op = ptr + "/contact_laws";
+  json& o = stage["contact_laws"];
+  if (!o.is_object())
+    throw RecipeError(op, "must be an object like {\"viscous\": {\"zeta_roll\": 1e-6}}: the parameters some "
+                          "laws of /contact_laws take during this stage");
+  std::string names;
+  for (const ModuleUse& u : r.laws) names += (names.empty() ? "" : ", ") + u.name;
+  for (auto it = o.begin(); it != o.end(); ++it) {
+    const std::string lp = op + "/" + pointer_token(it.key());
+    std::vector<std::size_t> at;
+    for (std::size_t k = 0; k < r.laws.size(); ++k)
+      if (r.laws[k].name == it.key()) at.push_back(k);
+    if (at.empty()) throw RecipeError(lp, "no law '" + it.key() + "' in /contact_laws [" + names + "]");
+    if (at.size() > 1)
+      throw RecipeError(lp, "/contact_laws has " + std::to_string(at.size()) + " laws '" + it.key() +
+                                "': a stage cannot say which one it changes");
+    if (!it.value().is_object() || it.value().empty())
+      throw RecipeError(lp, "must be an object of the law's parameters in this stage, e.g. {\"zeta_roll\": 1e-6}");
+    json merged = laws[at[0]];
+    for (auto p = it.value().begin(); p != it.value().end(); ++p) {
+      if (p.key() == "law" || p.key() == "module_file")
+        throw RecipeError(lp + "/" + pointer_token(p.key()),
+                          "a stage changes a law's parameters, not the law: give the law in /contact_laws");
+      merged[p.key()] = p.value();
+    }
+    ModuleUse u = r.laws[at[0]];
+    u.pointer = lp;  // errors name the stage's keys (the others were checked at /contact_laws)
+    u.params = check_params(merged, lp, u.info.descriptor->params, u.info.descriptor->n_params, {"law", "module_file"});
+    out[at[0]] = create<const ContactLaw>(u, u.info.descriptor->create_contact_law);
+    try {
+      check_law_replacement(u.name, *r.law_objects[at[0]], *out[at[0]]);
+    } catch (const std::invalid_argument& e) {
+      throw RecipeError(lp, e.what());
+    }
+  }
+  return out;
 }
 
 }  // namespace
@@ -484,9 +531,11 @@ Recipe parse_recipe(json j, const fs::path& base_dir, const std::vector<std::str
       throw RecipeError("/protocol", "required: a non-empty array of stages like {\"protocol\": \"dynamics\", ...}");
     for (std::size_t k = 0; k < prot->size(); ++k) {
       const std::string ptr = "/protocol/" + std::to_string(k);
-      ModuleUse u = resolve_module((*prot)[k], ptr, "protocol", ModuleKind::Protocol, *r.loader, base_dir);
+      ModuleUse u =
+          resolve_module((*prot)[k], ptr, "protocol", ModuleKind::Protocol, *r.loader, base_dir, "contact_laws");
       r.protocol_objects.push_back(create<Protocol>(u, u.info.descriptor->create_protocol));
       r.protocols.push_back(std::move(u));
+      r.stage_law_objects.push_back(stage_laws((*prot)[k], ptr, j["contact_laws"], r));
     }
     const bool has_positions = !r.particles.file.empty() || r.particles.from;
     if (!has_positions && !r.protocol_objects.front()->creates_configuration())
@@ -571,14 +620,15 @@ json table_schema(const ParamSpec (&specs)[N], json extra = json::object(), cons
 }
 
 /// One of the modules of `kind`, told apart by the value of `selector`.
-json modules_schema(const std::vector<const ModuleDescriptor*>& modules, ModuleKind kind, const std::string& selector) {
+json modules_schema(const std::vector<const ModuleDescriptor*>& modules, ModuleKind kind, const std::string& selector,
+                    const json& extra = json::object()) {
   json one_of = json::array();
   for (const ModuleDescriptor* d : modules) {
     if (d->kind != kind) continue;
-    json m = object_schema(d->params, d->n_params,
-                           {{selector, {{"const", d->name}}},
-                            {"module_file", {{"type", "string"}, {"description", "load the module from this file"}}}},
-                           d->summary);
+    json props = {{selector, {{"const", d->name}}},
+                  {"module_file", {{"type", "string"}, {"description", "load the module from this file"}}}};
+    props.update(extra);
+    json m = object_schema(d->params, d->n_params, props, d->summary);
     json req = m.contains("required") ? m["required"] : json::array();
     req.push_back(selector);
     m["required"] = req;
@@ -623,7 +673,13 @@ json recipe_schema(ModuleLoader& loader) {
       {"protocol", {{"description", "the stages, run in this order"},
                     {"type", "array"},
                     {"minItems", 1},
-                    {"items", modules_schema(modules, ModuleKind::Protocol, "protocol")}}},
+                    {"items", modules_schema(modules, ModuleKind::Protocol, "protocol",
+                                             {{"contact_laws",
+                                               {{"type", "object"},
+                                                {"description", "the parameters some laws of /contact_laws take "
+                                                                "during this stage: {\"<law>\": {\"<parameter>\": "
+                                                                "value}}"},
+                                                {"additionalProperties", {{"type", "object"}, {"minProperties", 1}}}}}})}}},
       {"output", table_schema(kOutputParams, json::object(), "what a run writes")},
       {"scales", table_schema(kScalesParams, json::object(), "reference scales of the reduced units")},
       {"modules", paths},

@@ -522,6 +522,10 @@ void Run::start_stage(Protocol& p) {
     stage_state_[stage_].reset();
   }
   open_tables(p);
+  // the laws' parameters of this stage (/protocol/k/contact_laws), in force until the next stage begins
+  const auto& laws = recipe_.stage_law_objects.at(stage_);
+  for (std::size_t k = 0; k < laws.size(); ++k)
+    if (system_.laws()[k].law != laws[k]) system_.replace_law(k, laws[k]);
   log("stage " + std::to_string(stage_) + ": " + recipe_.protocols[stage_].name);
   stage_wall_start_ = std::chrono::steady_clock::now();
   stage_first_step_ = system_.step;

@@ -101,6 +101,10 @@ struct TimeStepPolicy {
 /// tangential, rolling) filled at most once, every law's needs provided by a
 /// law before it.  Throws std::invalid_argument naming the laws.
 void check_composition(const std::vector<LawSlot>& laws);
+/// Checks that `b` can take the place of law `a` (named `name`) during a run
+/// (System::replace_law): same roles, shared quantities, history columns and
+/// scales.  Throws std::invalid_argument naming what differs.
+void check_law_replacement(const std::string& name, const ContactLaw& a, const ContactLaw& b);
 
 /// The module-facing view of the system.  Its public members are the stable
 /// contract with modules (protocols, integrators): the state arrays
@@ -174,6 +178,14 @@ class System {
   /// called before the first force evaluation.
   void set_laws(std::vector<LawSlot> laws);
   const std::vector<LawSlot>& laws() const;
+  /// Replaces law k of the composition by another object of the same law
+  /// (other parameters, e.g. a stage's), keeping the contact store and every
+  /// pair's history: the stored forces stay those of the last evaluation and
+  /// the new parameters act from the next one.  The replacement must have the
+  /// same roles, shared quantities, history columns and scales (the run's
+  /// reduced units rest on them); throws std::invalid_argument naming what
+  /// differs.  A change of range() updates the neighbour list's range.
+  void replace_law(std::size_t k, std::shared_ptr<const ContactLaw> law);
   /// Largest range of the composition (m).
   double interaction_range() const;
 

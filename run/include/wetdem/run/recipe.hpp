@@ -5,7 +5,9 @@
 // types and out-of-range values are refused with the JSON pointer), loads the
 // modules it names, creates the laws and protocols (which validates their
 // parameters and the composition) and fills in every default: `resolved` is
-// the complete recipe, written to DIR/run.json.  The format, by example, is in
+// the complete recipe, written to DIR/run.json.  A stage may change some laws'
+// parameters for its own duration (/protocol/k/contact_laws, e.g. a rolling
+// damping during the aggregation only).  The format, by example, is in
 // README.md; recipes/ has the paper's runs.
 #pragma once
 #include <array>
@@ -88,6 +90,9 @@ struct Recipe {
   ModuleUse integrator;
   std::vector<ModuleUse> protocols;
   std::vector<std::shared_ptr<Protocol>> protocol_objects;
+  /// Per stage, the laws in force: law_objects, but for the laws whose
+  /// parameters the stage's /protocol/k/contact_laws changes.
+  std::vector<std::vector<std::shared_ptr<const ContactLaw>>> stage_law_objects;
 
   TimeStepPolicy time_step;
   double skin_over_a = 0.2;      ///< neighbour skin in units of the reference diameter
