@@ -266,6 +266,9 @@ TEST(StageLaws, AStagesParametersAreThoseOfARunContinuedWithThemBitForBit) {
   const json rj = json::parse(test::read_text(d / "C/run.json"));
   EXPECT_EQ(rj["protocol"][2]["contact_laws"], stacked_with_stage_laws()["protocol"][2]["contact_laws"]);
   EXPECT_EQ(rj["contact_laws"][2]["zeta_roll"], 1e-3);
+  const std::string log = test::read_text(d / "C/log.txt");
+  EXPECT_HAS(log, "stage 2: triaxial_shear, with the laws' parameters {\"viscous\":{\"zeta_roll\":0.05}}");
+  EXPECT_HAS(log, "stage 1: compress\n");
 }
 
 TEST(StageLaws, AResumeInsideTheStageKeepsItsParameters) {

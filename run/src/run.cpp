@@ -526,7 +526,10 @@ void Run::start_stage(Protocol& p) {
   const auto& laws = recipe_.stage_law_objects.at(stage_);
   for (std::size_t k = 0; k < laws.size(); ++k)
     if (system_.laws()[k].law != laws[k]) system_.replace_law(k, laws[k]);
-  log("stage " + std::to_string(stage_) + ": " + recipe_.protocols[stage_].name);
+  const json& stage = recipe_.resolved.at("protocol").at(stage_);
+  const bool own = stage.contains("contact_laws") && !stage["contact_laws"].empty();
+  log("stage " + std::to_string(stage_) + ": " + recipe_.protocols[stage_].name +
+      (own ? ", with the laws' parameters " + stage["contact_laws"].dump() : ""));
   stage_wall_start_ = std::chrono::steady_clock::now();
   stage_first_step_ = system_.step;
 }
