@@ -1,6 +1,7 @@
 """The reproduction tooling on small run folders: statistics, fits and summaries against numpy,
 the figures drawn, and a sweep redrawn from its statistics table alone."""
 import csv
+import json
 import math
 import os
 import shutil
@@ -243,3 +244,22 @@ def test_runs_outside_a_sweep_are_paired_by_their_folder_names(work, runs, cli_r
     empty.mkdir(exist_ok=True)
     plot_all(str(empty), str(out))
     assert (out / "zeta_roll_stages_paired.csv").read_text() == before
+
+
+def test_the_rolling_damping_of_a_run_is_read_from_its_run_json(work):
+    from wetdem.reproduction import rolling_damping
+    laws = [{"law": "hertz"}, {"law": "viscous", "zeta": 0.98, "zeta_roll": 1e-4}]
+    stages = [{"protocol": "prepare_gas"}, {"protocol": "aggregate"}, {"protocol": "compress"}]
+    for name, recipe, text in (
+            ("one", {"contact_laws": laws, "protocol": stages}, "zeta-roll 1e-04"),
+            ("own", {"contact_laws": laws, "protocol": [stages[0], dict(stages[1], contact_laws={
+                "viscous": {"zeta_roll": 1e-6}}), stages[2]]}, "zeta-roll 1e-06 (aggregation), 1e-04"),
+            ("pinned", {"contact_laws": laws, "protocol": [stages[0], dict(stages[1], contact_laws={}), stages[2]]},
+             "zeta-roll 1e-04"),
+            ("none", {"contact_laws": laws[:1], "protocol": stages}, "")):
+        d = work / "damping" / name
+        os.makedirs(d)
+        with open(d / "run.json", "w") as f:
+            json.dump(recipe, f)
+        assert rolling_damping(str(d)) == text, name
+    assert rolling_damping(str(work / "damping" / "missing")) == ""

@@ -21,6 +21,7 @@ statistics table OUT/NAME_stats.csv is there (one sample per variant) is redrawn
 from that table, and Figs. 2 and 3 from OUT/reference_seeds_stats.csv; a hypothesis's
 sweep from the copy OUT/NAME_results.csv that each plot writes.
 """
+import json
 import os
 import sys
 
@@ -196,6 +197,22 @@ def _write(path, text):
         f.write(text)
 
 
+def rolling_damping(run_dir):
+    """How a run's viscous law damped rolling, from its run.json: 'zeta-roll 1e-06 (aggregation),
+    1e-04' when the aggregate stage has its own value, 'zeta-roll 1e-04' otherwise ('' without one)."""
+    try:
+        with open(os.path.join(run_dir, "run.json")) as f:
+            recipe = json.load(f)
+    except (OSError, ValueError):
+        return ""
+    base = next((law.get("zeta_roll") for law in recipe.get("contact_laws", []) if law.get("law") == "viscous"), None)
+    if base is None:
+        return ""
+    own = [st["contact_laws"]["viscous"]["zeta_roll"] for st in recipe.get("protocol", [])
+           if st.get("protocol") == "aggregate" and "zeta_roll" in st.get("contact_laws", {}).get("viscous", {})]
+    return f"zeta-roll {own[0]:.0e} (aggregation), {base:.0e}" if own else f"zeta-roll {base:.0e}"
+
+
 def plot_all(runs, out):
     """Every figure and table of docs/reproduction.md from the run folders in `runs` (see the
     module's doc).  Returns the files written."""
@@ -259,8 +276,10 @@ def plot_all(runs, out):
 
     # Figs. 2 and 3
     ref_stats = os.path.join(out, "reference_seeds_stats.csv")
+    damping = rolling_damping(os.path.join(runs, "reference_4000"))
     written += figures.reference_figures(out, curve4000,
-                                         tables.read_rows(ref_stats) if os.path.exists(ref_stats) else None)
+                                         tables.read_rows(ref_stats) if os.path.exists(ref_stats) else None,
+                                         "N = 4000" + (f" ({damping})" if damping else ""))
 
     # Figs. 4-7 and the finite-size check, N = 1000 and N = 300 (folders n300_*)
     for name, fig, title, key, paper in SWEEPS:

@@ -69,9 +69,10 @@ def _e_limits(ax, ys):
     ax.set_ylim(lo, hi)
 
 
-def reference_figures(out, curve4000=None, stats_rows=None):
-    """Figs. 2 and 3 of plot_all: the N = 4000 cycle (curve rows) and/or the five N = 1000 samples
-    (statistics rows, mean +- s.d.).  Returns the files written."""
+def reference_figures(out, curve4000=None, stats_rows=None, label4000="N = 4000"):
+    """Figs. 2 and 3 of plot_all: the N = 4000 cycle (curve rows, labelled label4000) and/or the
+    five N = 1000 samples of reference_seeds (statistics rows, mean +- s.d.; zeta_roll 1e-4 in
+    every stage, as its sweep file pins).  Returns the files written."""
     written = []
     if curve4000 is None and stats_rows is None:
         return written
@@ -81,13 +82,13 @@ def reference_figures(out, curve4000=None, stats_rows=None):
         for br, style, lab in (("load", "o-", "load"), ("unload", "o--", "unload")):
             x, y = _branch(curve4000, br, "e")
             ax.plot(x, y, style, color="C0", lw=2 if br == "load" else 1.2, ms=5,
-                    mfc="C0" if br == "load" else "white", label=f"N = 4000, {lab}")
+                    mfc="C0" if br == "load" else "white", label=f"{label4000}, {lab}")
             ys.append(y)
     if stats_rows is not None:
         for br, style, lab in (("load", "s-", "5 samples: mean ± s.d. (load)"), ("unload", "s:", "unload")):
             x, y, s = _branch(stats_rows, br, "e_mean", "e_std")
             ax.errorbar(x, y, yerr=s, fmt=style, color="C3", ms=4, capsize=3, lw=1.5,
-                        mfc="C3" if br == "load" else "white", label=f"N = 1000, {lab}" if br == "load" else "N = 1000 (unload)")
+                        mfc="C3" if br == "load" else "white", label=f"N = 1000 (zeta-roll 1e-04), {lab}" if br == "load" else "N = 1000 (unload)")
             ys.append(y)
     paper_line(ax, tables.PAPER_FIG2)
     _e_limits(ax, ys)
@@ -104,12 +105,12 @@ def reference_figures(out, curve4000=None, stats_rows=None):
                 x, y, s = _branch(stats_rows, br, f"{q}_mean", f"{q}_std")
                 ax.errorbar(x, y, yerr=s, fmt=style, color=c, ms=4, capsize=3,
                             mfc=c if br == "load" else "white",
-                            label=f"{q}, N = 1000, {'loading' if br == 'load' else 'unloading'}")
+                            label=f"{q}, N = 1000 (zeta-roll 1e-04), {'loading' if br == 'load' else 'unloading'}")
         if curve4000 is not None:
             for br, marker in (("load", "D"), ("unload", "d")):
                 x, y = _branch(curve4000, br, q)
                 ax.plot(x, y, marker, color=c, ms=7, mfc="none" if br == "unload" else c, alpha=0.8,
-                        label=f"{q}, N = 4000, {'loading' if br == 'load' else 'unloading'}")
+                        label=f"{q}, {label4000}, {'loading' if br == 'load' else 'unloading'}")
     path = os.path.join(out, "fig3_z_vs_Pstar.png")
     _save(fig, ax, path)
     written.append(path)
