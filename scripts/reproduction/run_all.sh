@@ -37,7 +37,7 @@ for s in table1_phi0 table1_V0 table1_Vm rolling_damped rolling_none_damped roll
 done
 # The plan's hypotheses (docs/reproduction.md, "Plan of runs"): loading_baseline is
 # the control every loading_* and reference_zeta_roll sample is paired with.
-for s in reference_seeds reference_seeds_dt reference_seeds_f02 agitation_convention loading_baseline \
+for s in reference_cycle reference_seeds reference_seeds_dt reference_seeds_f02 agitation_convention loading_baseline \
     loading_tolerances loading_mass_factor loading_creep loading_ramp loading_P_star_min reference_zeta_roll reference_zeta_roll_limit table1_phi0 table1_V0 table1_Vm rolling rolling_none finite_size; do
   "$wetdem" sweep "recipes/sweeps/$s.json" --out "$runs/$s" -j "$jobs" || failed+=("$s")
 done

@@ -8,7 +8,8 @@
 
 `plot` redraws every figure and table from the run folders that
 scripts/reproduction/run_all.sh makes in RUNS:
-  reference_4000/                      one reference cycle at N = 4000
+  reference_4000/                      one reference cycle at N = 4000 (today's recipe)
+  reference_cycle/                     today's recipe at N = 1000, 5 samples, full cycle (sweep)
   reference_seeds{,_dt,_f02}/          5 samples at N = 1000 (sweeps)
   agitation_convention/ loading_*/ reference_zeta_roll{,_limit}/
                                        the plan's hypotheses, 5 samples per arm (sweeps);
@@ -221,7 +222,7 @@ def plot_all(runs, out):
     have = lambda p: os.path.exists(p) or _note(f"skipping, no {p}")
 
     # statistics tables
-    for s in ("reference_seeds", "reference_seeds_dt", "reference_seeds_f02"):
+    for s in ("reference_seeds", "reference_seeds_dt", "reference_seeds_f02", "reference_cycle"):
         f = os.path.join(runs, s, "results.csv")
         if have(f):
             rows = tables.read_rows(f)
