@@ -181,10 +181,9 @@ class System {
   /// Replaces law k of the composition by another object of the same law
   /// (other parameters, e.g. a stage's), keeping the contact store and every
   /// pair's history: the stored forces stay those of the last evaluation and
-  /// the new parameters act from the next one.  The replacement must have the
-  /// same roles, shared quantities, history columns and scales (the run's
-  /// reduced units rest on them); throws std::invalid_argument naming what
-  /// differs.  A change of range() updates the neighbour list's range.
+  /// the new parameters act from the next one.  Throws what
+  /// check_law_replacement throws (the run's reduced units rest on the
+  /// scales).  A change of range() updates the neighbour list's range.
   void replace_law(std::size_t k, std::shared_ptr<const ContactLaw> law);
   /// Largest range of the composition (m).
   double interaction_range() const;
