@@ -29,7 +29,7 @@ void check_composition(const std::vector<LawSlot>& laws) {
   static const char* quantity_names[] = {"the elastic normal force fn_elastic", "the normal stiffness kn"};
   unsigned provided = 0;
   std::vector<std::string> owner(3);
-  static const char* scale_names[] = {"scale gamma cos(theta)", "rupture distance D_r", "Young modulus E",
+  static const char* scale_names[kScaleCount] = {"scale gamma cos(theta)", "rupture distance D_r", "Young modulus E",
                                       "Poisson ratio nu", "normal stiffness K_N"};
   for (std::size_t k = 0; k < laws.size(); ++k) {
     const auto& s = laws[k];
@@ -53,7 +53,7 @@ void check_composition(const std::vector<LawSlot>& laws) {
     if (declared & ~kAllScales)
       throw std::invalid_argument("contact law '" + s.name + "' declares a scale this kernel does not know (mask " +
                                   std::to_string(declared) + "): rebuild it against these headers");
-    for (int q = 0; q < 5; ++q) {
+    for (int q = 0; q < kScaleCount; ++q) {
       const auto bit = static_cast<LawScale>(1u << q);
       if (!(declared & bit)) continue;
       if (!std::isfinite(s.law->scale(bit)))
@@ -116,7 +116,7 @@ void check_law_replacement(const std::string& name, const ContactLaw& a, const C
   for (std::size_t c = 0; same && c < ha.size(); ++c) same = ha[c].name == hb[c].name && ha[c].odd == hb[c].odd;
   if (!same) refuse("history columns");
   if (b.scales() != a.scales()) refuse("scales");
-  for (int q = 0; q < 5; ++q) {
+  for (int q = 0; q < kScaleCount; ++q) {
     const auto bit = static_cast<LawScale>(1u << q);
     if ((a.scales() & bit) && !(b.scale(bit) == a.scale(bit)))
       refuse("values of the scales the run's reduced units rest on (" + shortest(a.scale(bit)) + " -> " +

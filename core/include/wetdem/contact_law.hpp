@@ -54,7 +54,8 @@ enum LawScale : unsigned {
   kScalePoissonRatio = 1u << 3,     ///< ν of Hertz contacts (1)
   kScaleNormalStiffness = 1u << 4,  ///< K_N of linear contacts (N/m)
 };
-inline constexpr unsigned kAllScales = (1u << 5) - 1;
+inline constexpr int kScaleCount = 5;  ///< the bits of LawScale
+inline constexpr unsigned kAllScales = (1u << kScaleCount) - 1;
 
 /// One per-pair history column.
 struct HistoryColumn {
