@@ -263,3 +263,32 @@ def test_the_rolling_damping_of_a_run_is_read_from_its_run_json(work):
             json.dump(recipe, f)
         assert rolling_damping(str(d)) == text, name
     assert rolling_damping(str(work / "damping" / "missing")) == ""
+
+
+def test_figs_2_and_3_take_the_first_sweep_with_the_samples_it_needs(work):
+    from wetdem.reproduction import REFERENCE_SAMPLES, reference_samples
+    assert [name for name, _, _ in REFERENCE_SAMPLES] == ["reference_cycle", "reference_seeds"]
+    out, runs = work / "samples" / "figures", work / "samples" / "runs"
+    os.makedirs(out)
+    os.makedirs(runs)
+    head = "group,branch,level,P_star,n,e_mean,e_std\n"
+
+    def table(name, counts):
+        with open(out / f"{name}_stats.csv", "w") as f:
+            f.write(head + "".join(f"all,load,{k},{10 ** (k - 3)},{n},2.0,0.01\n" for k, n in enumerate(counts)))
+
+    assert reference_samples(str(runs), str(out)) == (None, "")
+    table("reference_seeds", (3, 3))
+    rows, label = reference_samples(str(runs), str(out))
+    assert [r["n"] for r in rows] == ["3", "3"] and label == "N = 1000, 3 samples (zeta-roll 1e-04)"
+    table("reference_cycle", (5, 4))  # a level with four samples: not yet
+    assert reference_samples(str(runs), str(out))[1] == label
+    table("reference_cycle", (5, 5))
+    rows, label = reference_samples(str(runs), str(out))
+    assert [r["n"] for r in rows] == ["5", "5"]
+    assert label == "N = 1000, 5 samples (zeta-roll 1e-06 (aggregation), 1e-04)"
+    # with its run folder here, the label is read from the run's recipe
+    os.makedirs(runs / "reference_cycle" / "seed=1")
+    with open(runs / "reference_cycle" / "seed=1" / "run.json", "w") as f:
+        json.dump({"contact_laws": [{"law": "viscous", "zeta_roll": 1e-3}], "protocol": []}, f)
+    assert reference_samples(str(runs), str(out))[1] == "N = 1000, 5 samples (zeta-roll 1e-03)"

@@ -214,6 +214,27 @@ def rolling_damping(run_dir):
     return f"zeta-roll {own[0]:.0e} (aggregation), {base:.0e}" if own else f"zeta-roll {base:.0e}"
 
 
+# The N = 1000 samples of Figs. 2 and 3, first choice first: (sweep, rolling damping of its runs
+# when their folders are gone, as the sweep files pin it; the samples it needs at every level).
+REFERENCE_SAMPLES = [("reference_cycle", "zeta-roll 1e-06 (aggregation), 1e-04", 5),
+                     ("reference_seeds", "zeta-roll 1e-04", 1)]
+
+
+def reference_samples(runs, out):
+    """(statistics rows, label) of the first sweep of REFERENCE_SAMPLES whose table OUT/NAME_stats.csv
+    has the samples it needs at every level; (None, '') when none has."""
+    for name, damping, needed in REFERENCE_SAMPLES:
+        f = os.path.join(out, f"{name}_stats.csv")
+        rows = tables.read_rows(f) if os.path.exists(f) else []
+        n = min((int(r["n"]) for r in rows), default=0)
+        if n >= needed:
+            run = os.path.join(runs, name, "seed=1")
+            return rows, f"N = 1000, {n} samples ({rolling_damping(run) if os.path.exists(run) else damping})"
+        if rows:
+            _note(f"Figs. 2 and 3: {f} has {n} samples at a level, not the {needed} they are drawn from")
+    return None, ""
+
+
 def plot_all(runs, out):
     """Every figure and table of docs/reproduction.md from the run folders in `runs` (see the
     module's doc).  Returns the files written."""
@@ -275,12 +296,11 @@ def plot_all(runs, out):
                                           for a in dict.fromkeys(r["arm"] for r in pr)],
                                          labels.get(control, control))
 
-    # Figs. 2 and 3
-    ref_stats = os.path.join(out, "reference_seeds_stats.csv")
+    # Figs. 2 and 3: the N = 4000 cycle and five N = 1000 samples (reference_samples)
     damping = rolling_damping(os.path.join(runs, "reference_4000"))
-    written += figures.reference_figures(out, curve4000,
-                                         tables.read_rows(ref_stats) if os.path.exists(ref_stats) else None,
-                                         "N = 4000" + (f" ({damping})" if damping else ""))
+    samples, label1000 = reference_samples(runs, out)
+    written += figures.reference_figures(out, curve4000, samples,
+                                         "N = 4000" + (f" ({damping})" if damping else ""), label1000)
 
     # Figs. 4-7 and the finite-size check, N = 1000 and N = 300 (folders n300_*)
     for name, fig, title, key, paper in SWEEPS:

@@ -69,10 +69,10 @@ def _e_limits(ax, ys):
     ax.set_ylim(lo, hi)
 
 
-def reference_figures(out, curve4000=None, stats_rows=None, label4000="N = 4000"):
+def reference_figures(out, curve4000=None, stats_rows=None, label4000="N = 4000", label1000="N = 1000"):
     """Figs. 2 and 3 of plot_all: the N = 4000 cycle (curve rows, labelled label4000) and/or the
-    five N = 1000 samples of reference_seeds (statistics rows, mean +- s.d.; zeta_roll 1e-4 in
-    every stage, as its sweep file pins).  Returns the files written."""
+    five N = 1000 samples (statistics rows, mean +- s.d., labelled label1000).  Returns the files
+    written."""
     written = []
     if curve4000 is None and stats_rows is None:
         return written
@@ -85,10 +85,10 @@ def reference_figures(out, curve4000=None, stats_rows=None, label4000="N = 4000"
                     mfc="C0" if br == "load" else "white", label=f"{label4000}, {lab}")
             ys.append(y)
     if stats_rows is not None:
-        for br, style, lab in (("load", "s-", "5 samples: mean ± s.d. (load)"), ("unload", "s:", "unload")):
+        for br, style, lab in (("load", "s-", "mean ± s.d. (load)"), ("unload", "s:", "unload")):
             x, y, s = _branch(stats_rows, br, "e_mean", "e_std")
             ax.errorbar(x, y, yerr=s, fmt=style, color="C3", ms=4, capsize=3, lw=1.5,
-                        mfc="C3" if br == "load" else "white", label=f"N = 1000 (zeta-roll 1e-04), {lab}" if br == "load" else "N = 1000 (unload)")
+                        mfc="C3" if br == "load" else "white", label=f"{label1000}, {lab}" if br == "load" else "N = 1000 (unload)")
             ys.append(y)
     paper_line(ax, tables.PAPER_FIG2)
     _e_limits(ax, ys)
@@ -105,7 +105,7 @@ def reference_figures(out, curve4000=None, stats_rows=None, label4000="N = 4000"
                 x, y, s = _branch(stats_rows, br, f"{q}_mean", f"{q}_std")
                 ax.errorbar(x, y, yerr=s, fmt=style, color=c, ms=4, capsize=3,
                             mfc=c if br == "load" else "white",
-                            label=f"{q}, N = 1000 (zeta-roll 1e-04), {'loading' if br == 'load' else 'unloading'}")
+                            label=f"{q}, {label1000}, {'loading' if br == 'load' else 'unloading'}")
         if curve4000 is not None:
             for br, marker in (("load", "D"), ("unload", "d")):
                 x, y = _branch(curve4000, br, q)
