@@ -336,7 +336,9 @@ def plot_all(runs, out):
             suffix = "_N300" if prefix else ""
             src_norr = sweep_source(runs, out, f"{prefix}rolling_none{damp}", "")
             extra = [(_label(v, "done"), rows) for v, st, rows, done in src_norr.variants if rows and done]
-            title = "Fig. 7, with and without RR" + (", zeta-roll = 1e-2" if damp else "") + (" (N = 300)" if prefix else "")
+            first = next(os.path.join(rr, v) for v in sorted(os.listdir(rr)) if os.path.exists(os.path.join(rr, v, "DONE")))
+            damping = rolling_damping(first)
+            title = "Fig. 7, with and without RR" + (f", {damping}" if damping else "") + (" (N = 300)" if prefix else "")
             written += figures.sweep_figures(sweep_curves(sweep_source(runs, out, f"{prefix}rolling{damp}", ""), extra),
                                              os.path.join(out, f"fig7_rr_vs_norr{damp}{suffix}"), title)
     _note(f"figures in {out}")
