@@ -30,7 +30,7 @@ void check_composition(const std::vector<LawSlot>& laws) {
   unsigned provided = 0;
   std::vector<std::string> owner(3);
   static const char* scale_names[kScaleCount] = {"scale gamma cos(theta)", "rupture distance D_r", "Young modulus E",
-                                      "Poisson ratio nu", "normal stiffness K_N"};
+                                                 "Poisson ratio nu", "normal stiffness K_N"};
   for (std::size_t k = 0; k < laws.size(); ++k) {
     const auto& s = laws[k];
     if (!s.law) throw std::invalid_argument("contact law '" + s.name + "' was not created");
