@@ -330,14 +330,14 @@ def plot_all(runs, out):
             rr, norr = (os.path.join(runs, f"{prefix}{n}{damp}") for n in ("rolling", "rolling_none"))
             if not (os.path.exists(os.path.join(rr, "status.csv")) and os.path.exists(os.path.join(norr, "status.csv"))):
                 continue
-            if not any(os.path.exists(os.path.join(rr, v, "DONE")) for v in os.listdir(rr)):
+            finished = [v for v in sorted(os.listdir(rr)) if os.path.exists(os.path.join(rr, v, "DONE"))]
+            if not finished:
                 _note(f"no finished run in {rr}, no Fig. 7 comparison")
                 continue
             suffix = "_N300" if prefix else ""
             src_norr = sweep_source(runs, out, f"{prefix}rolling_none{damp}", "")
             extra = [(_label(v, "done"), rows) for v, st, rows, done in src_norr.variants if rows and done]
-            first = next(os.path.join(rr, v) for v in sorted(os.listdir(rr)) if os.path.exists(os.path.join(rr, v, "DONE")))
-            damping = rolling_damping(first)
+            damping = rolling_damping(os.path.join(rr, finished[0]))
             title = "Fig. 7, with and without RR" + (f", {damping}" if damping else "") + (" (N = 300)" if prefix else "")
             written += figures.sweep_figures(sweep_curves(sweep_source(runs, out, f"{prefix}rolling{damp}", ""), extra),
                                              os.path.join(out, f"fig7_rr_vs_norr{damp}{suffix}"), title)

@@ -71,7 +71,7 @@ def _e_limits(ax, ys):
 
 def reference_figures(out, curve4000=None, stats_rows=None, label4000="N = 4000", label1000="N = 1000"):
     """Figs. 2 and 3 of plot_all: the N = 4000 cycle (curve rows, labelled label4000) and/or the
-    five N = 1000 samples (statistics rows, mean +- s.d., labelled label1000).  Returns the files
+    N = 1000 samples (statistics rows, mean +- s.d., labelled label1000).  Returns the files
     written."""
     written = []
     if curve4000 is None and stats_rows is None:
