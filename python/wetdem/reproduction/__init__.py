@@ -296,7 +296,7 @@ def plot_all(runs, out):
                                           for a in dict.fromkeys(r["arm"] for r in pr)],
                                          labels.get(control, control))
 
-    # Figs. 2 and 3: the N = 4000 cycle and five N = 1000 samples (reference_samples)
+    # Figs. 2 and 3: the N = 4000 cycle and the N = 1000 samples (reference_samples)
     damping = rolling_damping(os.path.join(runs, "reference_4000"))
     samples, label1000 = reference_samples(runs, out)
     written += figures.reference_figures(out, curve4000, samples,
